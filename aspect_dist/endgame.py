@@ -1,0 +1,206 @@
+"""Endgame near ``t = 1``: direct finish for regular endpoints, Cauchy loops for singular ones.
+
+Near ``t = 1`` write ``s = 1 - t``.  A path ending at a regular point is analytic in ``s`` and is
+simply tracked to ``s = 0`` (then the Jacobian there is well conditioned).  A path ending at a
+singular point — a multiple root, or a singular point at infinity in homogeneous coordinates — is
+a Puiseux series in ``s^(1/c)`` with winding number ``c``: direct tracking stalls or ends on an
+ill-conditioned point.  For those the Cauchy endgame (Morgan, Sommese and Wampler) tracks the
+circle ``|s| = r`` around ``t = 1`` until the path closes up (after ``c`` loops) and estimates the
+endpoint by the mean of equally spaced samples on the loops — the trapezoid rule of Cauchy's
+integral formula in the uniformizing variable.  Radii shrink geometrically until two successive
+estimates agree.  Meanwhile the valuation of the homogenizing coordinates, ``ρ ~ s^ν``, is
+estimated from the samples; a stable ``ν > 0`` classifies the path ``at_infinity`` early.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from enum import IntEnum
+
+import numpy as np
+
+from .linalg import condition_numbers, max_norm
+from .tracker import ArcSegment, LineSegment, TrackerOptions, TrackStatus, relative_distance, track
+
+
+@dataclass(frozen=True)
+class EndgameOptions:
+    """Knobs of the endgame.
+
+    Attributes:
+        start_radius: the endgame takes over at ``t = 1 - start_radius``.
+        ratio: successive Cauchy radii ``r_k = start_radius * ratio^k``.
+        min_radius: below it a path that has not converged fails.
+        samples_per_loop: equally spaced samples per loop around ``t = 1``.
+        max_winding: loops tried before giving up at one radius.
+        cauchy_tol: relative agreement of two successive Cauchy estimates.
+        cauchy_residual: largest ``|H(estimate, 1)|_∞`` (relative to the coefficients) accepted.
+        direct_max_steps: steps allowed to the direct finish before the Cauchy endgame takes over.
+        closure_tol: relative distance at which a loop is taken as closed.
+        regular_condition: a directly tracked endpoint with a smaller condition number is regular.
+        infinity_tol: a homogenizing coordinate below this (relative) is at infinity.
+        valuation_min, valuation_tol: the at-infinity test: the valuation estimate ``ν`` of the
+            homogenizing coordinates exceeds ``valuation_min`` and changed by less than the
+            fraction ``valuation_tol`` since the previous radius.  (At a finite endpoint with
+            winding number ``c``, ``ν`` decays by the factor ``ratio^(1/c)`` per radius, so
+            endpoints with ``c`` up to about 100 are never mistaken for points at infinity.)
+    """
+
+    start_radius: float = 0.1
+    ratio: float = 0.25
+    min_radius: float = 1e-14
+    samples_per_loop: int = 8
+    max_winding: int = 16
+    cauchy_tol: float = 1e-8
+    closure_tol: float = 1e-7
+    cauchy_residual: float = 1e-6
+    direct_max_steps: int = 50
+    regular_condition: float = 1e6
+    infinity_tol: float = 1e-8
+    valuation_min: float = 0.1
+    valuation_tol: float = 0.01
+
+
+# Endgame segments (short lines in s, arcs of 2π/M) are tracked with steps up to the whole segment.
+LOCAL_INITIAL_STEP, LOCAL_MAX_STEP = 0.25, 1.0
+
+
+class EndStatus(IntEnum):
+    REGULAR = 0     # tracked directly to t = 1, well conditioned there
+    CAUCHY = 1      # converged Cauchy estimate (singular endpoint)
+    INFINITE = 2    # classified at infinity by the valuation test
+    FAILED = 3
+
+
+@dataclass
+class EndgameResult:
+    """Arrays over the paths given to :func:`endgame`."""
+
+    X: np.ndarray
+    status: np.ndarray
+    winding: np.ndarray
+    steps: np.ndarray
+
+
+def homogeneous_ratio(X: np.ndarray, columns) -> np.ndarray:
+    """Smallest ``|h_g| / |X_g|_∞`` over the groups: 0 at infinity, about 1 for moderate points."""
+    ratios = [np.abs(X[:, cols[-1]]) / np.maximum(max_norm(X[:, cols]), 1e-300) for cols in columns]
+    return np.min(ratios, axis=0)
+
+
+def _on_target(homotopy, X, tol):
+    """Rows of ``X`` where ``|H(X, 1)|_∞`` is below ``tol`` relative to the largest coefficient."""
+    if not X.shape[0]:
+        return np.zeros(0, dtype=bool)
+    H, _, _ = homotopy.evaluate(X, np.ones(X.shape[0], dtype=np.complex128))
+    scale = 1.0 + np.abs(homotopy.system.coefficients).max()
+    return max_norm(H) < tol * scale
+
+
+def _cauchy_loops(homotopy, X, radius, opts: EndgameOptions, topts: TrackerOptions):
+    """Loop around ``t = 1`` at ``radius`` until each path closes; returns estimate, winding, steps."""
+    B = X.shape[0]
+    M = opts.samples_per_loop
+    start = X.copy()
+    total = X.copy()
+    current = X.copy()
+    winding = np.zeros(B, dtype=np.int64)
+    steps = np.zeros(B, dtype=np.int64)
+    active = np.arange(B)
+    dtheta = 2 * np.pi / M
+    for loop in range(1, opts.max_winding + 1):
+        for j in range(M):
+            idx = active
+            seg = ArcSegment(np.full(idx.size, radius), np.full(idx.size, (j + (loop - 1) * M) * dtheta),
+                             np.full(idx.size, dtheta))
+            st = track(homotopy, current[idx], seg, topts)
+            steps[idx] += st.steps
+            current[idx] = st.X
+            ok = st.status == TrackStatus.DONE
+            winding[idx[~ok]] = -1
+            active = idx[ok]
+            if j < M - 1:
+                total[active] += current[active]
+        closed = relative_distance(current[active], start[active]) < opts.closure_tol
+        winding[active[closed]] = loop
+        active = active[~closed]
+        total[active] += current[active]
+        if not active.size:
+            break
+    winding[active] = -1
+    good = winding > 0
+    estimate = np.full_like(X, np.nan)
+    estimate[good] = total[good] / (M * winding[good])[:, None]
+    return estimate, winding, steps
+
+
+def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions,
+            on_finished=None) -> EndgameResult:
+    """Finish paths given at ``t = 1 - opts.start_radius`` (rows of ``X``)."""
+    B = X.shape[0]
+    topts = replace(topts, initial_step=LOCAL_INITIAL_STEP, max_step=LOCAL_MAX_STEP)
+    out = np.full_like(X, np.nan)
+    status = np.full(B, EndStatus.FAILED, dtype=np.int8)
+    winding = np.zeros(B, dtype=np.int64)
+    steps = np.zeros(B, dtype=np.int64)
+    s0 = opts.start_radius
+    direct = track(homotopy, X, LineSegment(np.full(B, 1 - s0), np.ones(B)),
+                   replace(topts, max_steps=opts.direct_max_steps))
+    steps += direct.steps
+    done = np.flatnonzero(direct.status == TrackStatus.DONE)
+    if done.size:
+        _, HX, _ = homotopy.evaluate(direct.X[done], np.ones(done.size, dtype=np.complex128))
+        regular = done[condition_numbers(HX) < opts.regular_condition]
+        out[regular] = direct.X[regular]
+        status[regular] = EndStatus.REGULAR
+        winding[regular] = 1
+    if on_finished is not None:
+        on_finished(int((status == EndStatus.REGULAR).sum()))
+
+    pending = np.flatnonzero(status != EndStatus.REGULAR)
+    current = X[pending].copy()
+    radius = s0
+    rho_prev = homogeneous_ratio(current, homotopy.columns)
+    nu_prev = np.full(pending.size, np.nan)
+    previous = np.full_like(current, np.nan)
+    while pending.size and radius * opts.ratio >= opts.min_radius:
+        new_radius = radius * opts.ratio
+        st = track(homotopy, current, LineSegment(np.full(pending.size, 1 - radius),
+                                                  np.full(pending.size, 1 - new_radius)), topts)
+        steps[pending] += st.steps
+        radius = new_radius
+        alive = st.status == TrackStatus.DONE
+        current = st.X
+        rho = homogeneous_ratio(current, homotopy.columns)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nu = np.log(rho / rho_prev) / np.log(opts.ratio)
+        diverging = alive & (nu > opts.valuation_min)
+        infinite = diverging & (np.abs(nu - nu_prev) < opts.valuation_tol * nu)
+        status[pending[infinite]] = EndStatus.INFINITE
+        out[pending[infinite]] = current[infinite]
+        # Cauchy loops only where the valuation says the endpoint is finite
+        looping = np.flatnonzero(alive & ~diverging)
+        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], radius, opts, topts)
+        steps[pending[looping]] += loop_steps
+        estimates = np.full_like(current, np.nan)
+        estimates[looping] = estimate
+        agree = (w > 0) & (relative_distance(estimate, previous[looping]) < opts.cauchy_tol)
+        agree &= _on_target(homotopy, estimate, opts.cauchy_residual)
+        converged = looping[agree]
+        out[pending[converged]] = estimate[agree]
+        status[pending[converged]] = EndStatus.CAUCHY
+        winding[pending[converged]] = w[agree]
+        keep = alive & ~infinite
+        keep[converged] = False
+        if on_finished is not None:
+            on_finished(int(pending.size - keep.sum()))
+        previous = estimates[keep]
+        rho_prev, nu_prev = rho[keep], nu[keep]
+        pending, current = pending[keep], current[keep]
+    # out of radii: a path still diverging is at infinity, any other has failed
+    last_diverging = pending[nu_prev > opts.valuation_min]
+    status[last_diverging] = EndStatus.INFINITE
+    out[last_diverging] = current[nu_prev > opts.valuation_min]
+    if on_finished is not None and pending.size:
+        on_finished(int(pending.size))
+    return EndgameResult(out, status, winding, steps)

@@ -1,0 +1,182 @@
+"""Batched evaluation of a polynomial system and its Jacobian.
+
+A :class:`CompiledSystem` is a sparse list of terms: integer exponents ``(T, m)``, complex
+coefficients ``(T,)`` and, for each equation, the range of its terms.  It carries no Python
+callables, so it pickles and travels as msgpack.  Evaluation runs a numba kernel over the batch:
+each term is a product of factors ``x_j^e``; prefix and suffix products give every partial
+derivative of the term without division (exact at coordinates equal to zero).
+:func:`evaluate_numpy` is the same computation in vectorized numpy, kept as the independent check
+of the kernel and as the baseline it is measured against (``benchmarks/bench_evaluation.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def _evaluate_point(y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, pw, pre, f, J):
+    """``f = P(y)`` and ``J = dP/dy`` at one point ``y (m,)``; ``pw`` and ``pre`` are scratch."""
+    m = y.size
+    for j in range(m):
+        pw[j, 0] = 1.0
+        for e in range(1, col_deg[j] + 1):
+            pw[j, e] = pw[j, e - 1] * y[j]
+    for i in range(eq_starts.size - 1):
+        acc = 0.0j
+        for j in range(m):
+            J[i, j] = 0.0
+        for t in range(eq_starts[i], eq_starts[i + 1]):
+            k0 = fac_starts[t]
+            nf = fac_starts[t + 1] - k0
+            pre[0] = coefs[t]
+            for q in range(nf):
+                pre[q + 1] = pre[q] * pw[fac_vars[k0 + q], fac_exps[k0 + q]]
+            acc += pre[nf]
+            suffix = 1.0 + 0.0j
+            for q in range(nf - 1, -1, -1):
+                v = fac_vars[k0 + q]
+                e = fac_exps[k0 + q]
+                if e == 1:
+                    J[i, v] += pre[q] * suffix
+                    suffix *= y[v]
+                else:
+                    J[i, v] += (pre[q] * suffix) * (e * pw[v, e - 1])
+                    suffix *= pw[v, e]
+        f[i] = acc
+
+
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def _scratch(coefs, fac_starts, col_deg, m):
+    max_fac = 1
+    for t in range(coefs.size):
+        max_fac = max(max_fac, fac_starts[t + 1] - fac_starts[t])
+    return np.empty((m, col_deg.max() + 1), dtype=np.complex128), np.empty(max_fac + 1, dtype=np.complex128)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def _evaluate_kernel(Y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, F, J):
+    pw, pre = _scratch(coefs, fac_starts, col_deg, Y.shape[1])
+    for b in range(Y.shape[0]):
+        _evaluate_point(Y[b], eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, pw, pre, F[b], J[b])
+
+
+@dataclass(frozen=True)
+class CompiledSystem:
+    """Equations as term arrays; columns ``0..n_variables-1`` are variables, the rest parameters.
+
+    Attributes:
+        exponents: ``(T, m)`` int64, the exponent of each column in each term.
+        coefficients: ``(T,)`` complex128.
+        equation_starts: ``(N + 1,)`` int64; equation ``i`` owns terms ``starts[i]:starts[i+1]``.
+        n_variables: how many leading columns are variables (the others are parameters).
+    """
+
+    exponents: np.ndarray
+    coefficients: np.ndarray
+    equation_starts: np.ndarray
+    n_variables: int
+    _factors: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        nonzero_t, nonzero_j = np.nonzero(self.exponents)
+        counts = np.bincount(nonzero_t, minlength=len(self.coefficients))
+        fac_starts = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        fac_exps = self.exponents[nonzero_t, nonzero_j].astype(np.int64)
+        col_deg = self.exponents.max(axis=0) if self.exponents.size else np.zeros(self.exponents.shape[1])
+        object.__setattr__(self, "_factors", (fac_starts, nonzero_j.astype(np.int64), fac_exps, col_deg.astype(np.int64)))
+
+    @property
+    def n_equations(self) -> int:
+        return len(self.equation_starts) - 1
+
+    @property
+    def n_columns(self) -> int:
+        return self.exponents.shape[1]
+
+    def degrees(self, columns: Sequence[int] | None = None) -> np.ndarray:
+        """Degree of each equation in the given columns (default: the variables)."""
+        cols = list(range(self.n_variables)) if columns is None else list(columns)
+        term_deg = self.exponents[:, cols].sum(axis=1)
+        return np.array([term_deg[a:b].max() for a, b in zip(self.equation_starts[:-1], self.equation_starts[1:])])
+
+    @property
+    def kernel_arrays(self) -> tuple:
+        """The arrays the numba kernels take, in their order."""
+        return (self.equation_starts, self.coefficients) + self._factors
+
+    def evaluate(self, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Values ``F (B, N)`` and Jacobian ``J (B, N, m)`` at the points ``Y (B, m)`` (complex)."""
+        Y = np.ascontiguousarray(Y, dtype=np.complex128)
+        B = Y.shape[0]
+        F = np.empty((B, self.n_equations), dtype=np.complex128)
+        J = np.empty((B, self.n_equations, self.n_columns), dtype=np.complex128)
+        _evaluate_kernel(Y, *self.kernel_arrays, F, J)
+        return F, J
+
+    def substitute(self, columns: Sequence[int], values: Sequence[complex]) -> "CompiledSystem":
+        """Fix the given (parameter) columns to values; they are removed from the system."""
+        cols = list(columns)
+        keep = [j for j in range(self.n_columns) if j not in cols]
+        factor = np.prod(np.asarray(values, dtype=np.complex128)[None, :] ** self.exponents[:, cols], axis=1)
+        return CompiledSystem(self.exponents[:, keep].copy(), self.coefficients * factor,
+                              self.equation_starts.copy(), self.n_variables)
+
+    def homogenize(self, groups: Sequence[Sequence[int]]) -> "CompiledSystem":
+        """Multi-homogenize: one new variable per group, appended after the variables.
+
+        Group ``g`` gets the column ``n_variables + g``; in equation ``i`` every term is
+        multiplied by that column to the power ``deg_g(P_i) - deg_g(term)``.  The parameters
+        (if any) stay the last columns and are not homogenized.
+        """
+        n, k = self.n_variables, len(groups)
+        exps = self.exponents
+        new = np.zeros((exps.shape[0], exps.shape[1] + k), dtype=np.int64)
+        new[:, :n] = exps[:, :n]
+        new[:, n + k:] = exps[:, n:]
+        eq_of_term = np.repeat(np.arange(self.n_equations), np.diff(self.equation_starts))
+        for g, group in enumerate(groups):
+            term_deg = exps[:, list(group)].sum(axis=1)
+            eq_deg = np.maximum.reduceat(term_deg, self.equation_starts[:-1])
+            new[:, n + g] = eq_deg[eq_of_term] - term_deg
+        return CompiledSystem(new, self.coefficients.copy(), self.equation_starts.copy(), n + k)
+
+    def to_dict(self) -> dict:
+        """Plain data (arrays as bytes + dtype + shape) for msgpack transport."""
+        def pack(a):
+            return {"dtype": a.dtype.str, "shape": list(a.shape), "data": a.tobytes()}
+
+        return {"exponents": pack(self.exponents), "coefficients": pack(self.coefficients),
+                "equation_starts": pack(self.equation_starts), "n_variables": self.n_variables}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CompiledSystem":
+        def unpack(p):
+            return np.frombuffer(p["data"], dtype=np.dtype(p["dtype"])).reshape(p["shape"]).copy()
+
+        return cls(unpack(d["exponents"]), unpack(d["coefficients"]), unpack(d["equation_starts"]), int(d["n_variables"]))
+
+
+def evaluate_numpy(system: CompiledSystem, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorized-numpy evaluation of ``F`` and ``J``, the reference for the compiled kernel."""
+    Y = np.asarray(Y, dtype=np.complex128)
+    exps, coefs = system.exponents, system.coefficients
+    eq_of_term = np.repeat(np.arange(system.n_equations), np.diff(system.equation_starts))
+    powers = Y[:, None, :] ** exps[None, :, :]                      # (B, T, m)
+    terms = coefs * np.prod(powers, axis=2)                         # (B, T)
+    F = np.zeros((Y.shape[0], system.n_equations), dtype=np.complex128)
+    np.add.at(F.T, eq_of_term, terms.T)
+    J = np.zeros((Y.shape[0], system.n_equations, system.n_columns), dtype=np.complex128)
+    for j in range(system.n_columns):
+        has = exps[:, j] > 0
+        if not has.any():
+            continue
+        lowered = exps[has].copy()
+        lowered[:, j] -= 1
+        d_terms = coefs[has] * exps[has, j] * np.prod(Y[:, None, :] ** lowered[None], axis=2)
+        np.add.at(J[:, :, j].T, eq_of_term[has], d_terms.T)
+    return F, J

@@ -1,0 +1,209 @@
+"""Homotopies ``H(X, t) = 0`` tracked from ``t = 0`` to ``t = 1`` in homogeneous coordinates.
+
+Every homotopy here has one form: a polynomial system ``P(X, q)`` in the homogeneous
+coordinates ``X`` (the variables, then one homogenizing coordinate per group) and parameters
+``q`` that move on a line, ``q(t) = q0 + t dq``, completed by one random affine patch
+``a_g · X_g = 1`` per variable group.  On the patches a path that diverges in affine space stays
+bounded — its homogenizing coordinate goes to zero — and is classified ``at_infinity``.
+
+* :func:`straight_line` — the paper's eq. (22), ``(1 - t) γ G(X) + t F(X)``, as one system in
+  ``(X, t)``; the random unit complex ``γ`` (the "gamma trick") keeps every path regular for
+  ``t < 1``.
+* :func:`parameter_homotopy` — ``F(X; (1 - t) p0 + t p1)``, which moves the solutions of a
+  system at parameters ``p0`` to parameters ``p1`` (the sweeps of curve tracing, App. C).
+
+The hot operation, :meth:`Homotopy.newton_tangent`, is one compiled pass per path: evaluate
+``P`` and its Jacobian, append the patch rows, and solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` by LU
+with partial pivoting.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numba
+import numpy as np
+
+from .evaluation import CompiledSystem, _evaluate_point, _scratch
+from .start_systems import group_columns
+
+
+class Patches:
+    """Affine patches ``a_g · X_g = 1``: ``A`` is ``(k, N)``, row ``g`` supported on group ``g``."""
+
+    def __init__(self, columns: Sequence[np.ndarray], n_coords: int, rng: np.random.Generator):
+        self.columns = [np.asarray(c, dtype=np.int64) for c in columns]
+        self.A = np.zeros((len(self.columns), n_coords), dtype=np.complex128)
+        for g, cols in enumerate(self.columns):
+            a = rng.normal(size=len(cols)) + 1j * rng.normal(size=len(cols))
+            self.A[g, cols] = a / np.linalg.norm(a)
+
+    def residual(self, X: np.ndarray) -> np.ndarray:
+        return np.einsum("bn,kn->bk", X, self.A) - 1.0
+
+    def project(self, X: np.ndarray) -> np.ndarray:
+        """Rescale each group of ``X`` onto its patch."""
+        X = np.array(X, dtype=np.complex128)
+        for g, cols in enumerate(self.columns):
+            X[:, cols] /= np.einsum("bc,c->b", X[:, cols], self.A[g, cols])[:, None]
+        return X
+
+
+@numba.njit(cache=True, nogil=True)
+def _solve_inplace(M, R):
+    """Gaussian elimination with partial pivoting: ``M X = R``; ``R`` is overwritten by ``X``."""
+    N = M.shape[0]
+    r = R.shape[1]
+    for c in range(N):
+        p = c
+        best = abs(M[c, c])
+        for i in range(c + 1, N):
+            if abs(M[i, c]) > best:
+                best = abs(M[i, c])
+                p = i
+        if best == 0.0:
+            return False
+        if p != c:
+            for j in range(N):
+                M[c, j], M[p, j] = M[p, j], M[c, j]
+            for j in range(r):
+                R[c, j], R[p, j] = R[p, j], R[c, j]
+        inv = 1.0 / M[c, c]
+        for i in range(c + 1, N):
+            f = M[i, c] * inv
+            if f != 0.0:
+                for j in range(c + 1, N):
+                    M[i, j] -= f * M[c, j]
+                for j in range(r):
+                    R[i, j] -= f * R[c, j]
+    for c in range(N - 1, -1, -1):
+        inv = 1.0 / M[c, c]
+        for j in range(r):
+            s = R[c, j]
+            for k in range(c + 1, N):
+                s -= M[c, k] * R[k, j]
+            R[c, j] = s * inv
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton_tangent_kernel(X, t, q0, dq, A, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg,
+                           update, tangent, residual):
+    B, N = X.shape
+    n = eq_starts.size - 1
+    P = q0.size
+    m = N + P
+    pw, pre = _scratch(coefs, fac_starts, col_deg, m)
+    y = np.empty(m, dtype=np.complex128)
+    f = np.empty(n, dtype=np.complex128)
+    J = np.empty((n, m), dtype=np.complex128)
+    M = np.empty((N, N), dtype=np.complex128)
+    R = np.empty((N, 2), dtype=np.complex128)
+    for b in range(B):
+        for j in range(N):
+            y[j] = X[b, j]
+        for p in range(P):
+            y[N + p] = q0[p] + t[b] * dq[p]
+        _evaluate_point(y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, pw, pre, f, J)
+        res = 0.0
+        for i in range(n):
+            ht = 0.0j
+            for p in range(P):
+                ht += J[i, N + p] * dq[p]
+            for j in range(N):
+                M[i, j] = J[i, j]
+            R[i, 0] = -f[i]
+            R[i, 1] = -ht
+            res = max(res, abs(f[i]))
+        for g in range(A.shape[0]):
+            s = -1.0 + 0.0j
+            for j in range(N):
+                M[n + g, j] = A[g, j]
+                s += A[g, j] * X[b, j]
+            R[n + g, 0] = -s
+            R[n + g, 1] = 0.0
+            res = max(res, abs(s))
+        residual[b] = res
+        if _solve_inplace(M, R):
+            for j in range(N):
+                update[b, j] = R[j, 0]
+                tangent[b, j] = R[j, 1]
+        else:
+            for j in range(N):
+                update[b, j] = np.nan
+                tangent[b, j] = np.nan
+
+
+class Homotopy:
+    """``H(X, t) = [P(X, q0 + t dq); a_g · X_g - 1]`` on ``N = n + k`` homogeneous coordinates.
+
+    Args:
+        system: ``n`` equations; columns are the ``N`` coordinates, then the ``len(q0)`` parameters.
+        n: number of affine variables.
+        groups: the variable groups (each has a homogenizing coordinate ``n + g``).
+        q0, dq: the parameter line.
+        rng: draws the random patches.
+    """
+
+    def __init__(self, system: CompiledSystem, n: int, groups, q0, dq, rng: np.random.Generator):
+        self.system = system
+        self.n = n
+        self.groups = [list(g) for g in groups]
+        self.n_coords = n + len(self.groups)
+        self.columns = group_columns(self.groups, n)
+        self.patches = Patches(self.columns, self.n_coords, rng)
+        self.q0 = np.asarray(q0, dtype=np.complex128)
+        self.dq = np.asarray(dq, dtype=np.complex128)
+
+    def newton_tangent(self, X: np.ndarray, t: np.ndarray):
+        """Newton update ``-H_X^{-1} H``, tangent ``dX/dt = -H_X^{-1} H_t`` (both ``(B, N)``,
+        NaN where ``H_X`` is singular) and residual ``|H|_∞ (B,)`` at ``X (B, N)``, ``t (B,)``."""
+        X = np.ascontiguousarray(X, dtype=np.complex128)
+        t = np.ascontiguousarray(t, dtype=np.complex128)
+        update = np.empty_like(X)
+        tangent = np.empty_like(X)
+        residual = np.empty(X.shape[0])
+        _newton_tangent_kernel(X, t, self.q0, self.dq, self.patches.A, *self.system.kernel_arrays,
+                               update, tangent, residual)
+        return update, tangent, residual
+
+    def evaluate(self, X: np.ndarray, t: np.ndarray):
+        """``H (B, N)``, ``H_X (B, N, N)`` and ``H_t (B, N)`` (numpy; for diagnostics)."""
+        B, N = X.shape
+        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
+        F, J = self.system.evaluate(np.concatenate([X, q], axis=1))
+        k = len(self.groups)
+        H = np.concatenate([F, self.patches.residual(X)], axis=1)
+        HX = np.concatenate([J[:, :, :N], np.broadcast_to(self.patches.A, (B, k, N))], axis=1)
+        Ht = np.concatenate([np.einsum("bip,p->bi", J[:, :, N:], self.dq), np.zeros((B, k))], axis=1)
+        return H, HX, Ht
+
+
+def straight_line(target: CompiledSystem, start, gamma: complex, rng: np.random.Generator) -> Homotopy:
+    """``(1 - t) γ G + t F`` as one system in ``(X, t)``.
+
+    Args:
+        target: the homogenized target system (columns: the ``n + k`` coordinates only).
+        start: a start system on the same coordinates (``compiled()``, ``n``, ``groups``).
+    """
+    G = start.compiled()
+    gamma = complex(gamma)
+    exps, coefs, starts = [], [], [0]
+    for i in range(target.n_equations):
+        fe = target.exponents[target.equation_starts[i]:target.equation_starts[i + 1]]
+        fc = target.coefficients[target.equation_starts[i]:target.equation_starts[i + 1]]
+        ge = G.exponents[G.equation_starts[i]:G.equation_starts[i + 1]]
+        gc = G.coefficients[G.equation_starts[i]:G.equation_starts[i + 1]]
+        ones, zeros = np.ones((len(fe), 1), np.int64), np.zeros((len(ge), 1), np.int64)
+        exps += [np.hstack([fe, ones]), np.hstack([ge, zeros]), np.hstack([ge, zeros + 1])]
+        coefs += [fc, gamma * gc, -gamma * gc]
+        starts.append(starts[-1] + len(fe) + 2 * len(ge))
+    system = CompiledSystem(np.vstack(exps), np.concatenate(coefs), np.array(starts, np.int64),
+                            target.n_variables)
+    return Homotopy(system, start.n, start.groups, [0.0], [1.0], rng)
+
+
+def parameter_homotopy(target: CompiledSystem, n: int, groups, p0, p1, rng: np.random.Generator) -> Homotopy:
+    """``F(X; (1 - t) p0 + t p1)``; ``target`` is homogenized over ``groups``, parameters last."""
+    p0 = np.asarray(p0, dtype=np.complex128)
+    return Homotopy(target, n, groups, p0, np.asarray(p1, dtype=np.complex128) - p0, rng)

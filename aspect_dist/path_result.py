@@ -1,0 +1,65 @@
+"""The frozen outcome of one tracked path."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+
+
+class ReturnCode(str, Enum):
+    """How a path ended."""
+
+    NONSINGULAR = "nonsingular"   # a finite, regular solution
+    SINGULAR = "singular"         # a finite solution where the Jacobian is singular
+    AT_INFINITY = "at_infinity"   # the path diverged (its homogenizing coordinate went to zero)
+    FAILED = "failed"             # tracking or the endgame could not finish
+
+    @property
+    def is_success(self) -> bool:
+        return self in (ReturnCode.NONSINGULAR, ReturnCode.SINGULAR)
+
+    @property
+    def is_singular(self) -> bool:
+        return self is ReturnCode.SINGULAR
+
+    @property
+    def is_at_infinity(self) -> bool:
+        return self is ReturnCode.AT_INFINITY
+
+
+@dataclass(frozen=True)
+class PathResult:
+    """One path of a solve.
+
+    Attributes:
+        path_number: index of the start solution (stable across backends and runs).
+        return_code: a :class:`ReturnCode`.
+        solution: ``(n,)`` complex affine endpoint (NaN when at infinity or failed).
+        residual: ``|F(solution)|_∞`` after refinement.
+        condition: 2-norm condition number of the Jacobian at the solution.
+        winding_number: loops the Cauchy endgame needed to close (1 for regular endpoints).
+        steps: predictor-corrector steps taken, endgame included.
+        multiplicity: how many paths reached the same solution (set when the results are merged).
+    """
+
+    path_number: int
+    return_code: ReturnCode
+    solution: np.ndarray
+    residual: float
+    condition: float
+    winding_number: int
+    steps: int
+    multiplicity: int = 1
+
+    @property
+    def is_success(self) -> bool:
+        return self.return_code.is_success
+
+    @property
+    def is_real(self) -> bool:
+        return bool(self.is_success and np.all(np.abs(self.solution.imag) <= REAL_TOL * (1 + np.abs(self.solution))))
+
+
+REAL_TOL = 1e-8  # relative imaginary part below which a refined coordinate counts as real

@@ -1,0 +1,84 @@
+"""Endpoints to solutions: dehomogenize, Newton-refine on the target system, classify."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .endgame import EndStatus, homogeneous_ratio
+from .evaluation import CompiledSystem
+from .linalg import batched_solve, condition_numbers, max_norm
+from .path_result import PathResult, ReturnCode
+
+REFINE_ITERATIONS = 6
+SINGULAR_CONDITION = 1e10   # an endpoint with a larger condition number is singular
+
+
+def dehomogenize(X: np.ndarray, columns) -> np.ndarray:
+    """Affine coordinates ``x_j = X_j / h_g`` of points ``X (B, n + k)``."""
+    n = sum(len(c) - 1 for c in columns)
+    x = np.empty((X.shape[0], n), dtype=np.complex128)
+    for cols in columns:
+        x[:, cols[:-1]] = X[:, cols[:-1]] / X[:, cols[-1:]]
+    return x
+
+
+def newton_refine(system: CompiledSystem, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Newton on the affine square ``system`` from ``x (B, n)``; keeps each row's best iterate.
+
+    Returns the refined points and their residuals ``|F|_∞``.
+    """
+    best = x.copy()
+    F, _ = system.evaluate(best)
+    best_res = max_norm(F)
+    cur = x.copy()
+    for _ in range(REFINE_ITERATIONS):
+        F, J = system.evaluate(cur)
+        res = max_norm(F)
+        better = res < best_res
+        best[better], best_res[better] = cur[better], res[better]
+        step = batched_solve(J, -F[:, :, None])[:, :, 0]
+        cur = np.where(np.isfinite(step), cur + step, cur)
+    F, _ = system.evaluate(cur)
+    res = max_norm(F)
+    better = res < best_res
+    best[better], best_res[better] = cur[better], res[better]
+    return best, best_res
+
+
+def classify(system: CompiledSystem, columns, path_numbers, X, end_status, winding, steps,
+             infinity_tol: float) -> list[PathResult]:
+    """One :class:`PathResult` per endpoint ``X (B, n + k)`` of the endgame."""
+    B = X.shape[0]
+    n = system.n_variables
+    finite_end = np.isin(end_status, (EndStatus.REGULAR, EndStatus.CAUCHY)) & np.isfinite(X).all(axis=1)
+    ratio = np.zeros(B)
+    ratio[finite_end] = homogeneous_ratio(X[finite_end], columns)
+    finite = finite_end & (ratio > infinity_tol)
+    x = np.full((B, n), np.nan, dtype=np.complex128)
+    residual = np.full(B, np.nan)
+    condition = np.full(B, np.inf)
+    if finite.any():
+        x0 = dehomogenize(X[finite], columns)
+        refined, res = newton_refine(system, x0)
+        _, J = system.evaluate(refined)
+        cond = condition_numbers(J)
+        # a singular endpoint is not moved by Newton beyond its estimate's accuracy
+        singular = (cond > SINGULAR_CONDITION) | (winding[finite] > 1)
+        moved = max_norm(refined - x0) / (1 + max_norm(x0)) > 1e-4
+        revert = singular & moved
+        if revert.any():
+            refined[revert] = x0[revert]
+            res[revert] = max_norm(system.evaluate(x0[revert])[0])
+        x[finite], residual[finite], condition[finite] = refined, res, cond
+    results = []
+    for b in range(B):
+        if finite[b]:
+            code = (ReturnCode.SINGULAR if condition[b] > SINGULAR_CONDITION or winding[b] > 1
+                    else ReturnCode.NONSINGULAR)
+        elif finite_end[b] or end_status[b] == EndStatus.INFINITE:
+            code = ReturnCode.AT_INFINITY
+        else:
+            code = ReturnCode.FAILED
+        results.append(PathResult(int(path_numbers[b]), code, x[b], float(residual[b]), float(condition[b]),
+                                  int(winding[b]), int(steps[b])))
+    return results

@@ -1,0 +1,269 @@
+"""``solve``: polynomial systems by homotopy continuation (the paper's App. D, and beyond).
+
+A solve is described by a :class:`SolvePlan` — plain data: the compiled target, the variable
+groups, the start system kind, the seed and the options.  From a plan any process rebuilds the
+same homotopy (:meth:`SolvePlan.homotopy`) and tracks any subset of its paths
+(:func:`track_paths`), so path-tracking tasks can be cut and sent anywhere and the merged result
+does not depend on how they were cut.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import numpy as np
+
+from .endgame import EndgameOptions, endgame
+from .errors import InvalidInputError
+from .evaluation import CompiledSystem
+from .homotopy import parameter_homotopy, straight_line
+from .path_result import PathResult, ReturnCode
+from .polynomial import PolynomialSystem, as_system
+from .refine import classify
+from .result import SolveResult, merge
+from .start_systems import MultiHomogeneousStart, TotalDegreeStart
+from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
+
+START_SYSTEMS = ("total_degree", "multihomogeneous")
+
+
+@dataclass
+class SolvePlan:
+    """Everything needed to track any path of a solve, deterministically.
+
+    Attributes:
+        system: the affine target, compiled; parameters (if any) already fixed, except for a
+            parameter homotopy, where they are the last columns.
+        groups: the variable groups (one group for a total-degree start).
+        start_system: ``"total_degree"``, ``"multihomogeneous"`` or ``"parameter"``.
+        seed: seeds γ, the patches and the random linear forms.
+        start_solutions, start_parameters, target_parameters: for a parameter homotopy.
+    """
+
+    system: CompiledSystem
+    groups: list
+    start_system: str
+    seed: int
+    tracker: TrackerOptions = field(default_factory=TrackerOptions)
+    endgame: EndgameOptions = field(default_factory=EndgameOptions)
+    start_solutions: np.ndarray | None = None
+    start_parameters: np.ndarray | None = None
+    target_parameters: np.ndarray | None = None
+
+    def __post_init__(self):
+        self._built = None
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state["_built"] = None
+        return state
+
+    @property
+    def n_variables(self) -> int:
+        return self.system.n_variables
+
+    def build(self):
+        """``(homotopy, start)`` — built once per process, in a fixed order from the seed."""
+        if self._built is None:
+            rng = np.random.default_rng(self.seed)
+            target = self.system.homogenize(self.groups)
+            if self.start_system == "parameter":
+                start = None
+                homotopy = parameter_homotopy(target, self.n_variables, self.groups, self.start_parameters,
+                                              self.target_parameters, rng)
+            else:
+                if self.start_system == "total_degree":
+                    start = TotalDegreeStart(self.system.degrees())
+                else:
+                    start = MultiHomogeneousStart(self.groups, self._multidegrees(), rng)
+                gamma = np.exp(2j * np.pi * rng.random())
+                homotopy = straight_line(target, start, gamma, rng)
+            self._built = (homotopy, start)
+        return self._built
+
+    def _multidegrees(self) -> np.ndarray:
+        return np.stack([self.system.degrees(g) for g in self.groups], axis=1)
+
+    @property
+    def n_paths(self) -> int:
+        if self.start_system == "parameter":
+            return len(self.start_solutions)
+        return self.build()[1].n_paths
+
+    def start_points(self, path_numbers: np.ndarray) -> np.ndarray:
+        """Start solutions of the given paths on the patches, ``(len, n + k)``."""
+        homotopy, start = self.build()
+        if self.start_system == "parameter":
+            x = self.start_solutions[path_numbers]
+            X = np.concatenate([x, np.ones((len(x), len(self.groups)), dtype=np.complex128)], axis=1)
+        else:
+            X = start.solutions(path_numbers)
+        return homotopy.patches.project(X)
+
+    def affine_target(self) -> CompiledSystem:
+        """The target system in affine coordinates, parameters fixed at their target values."""
+        if self.start_system == "parameter":
+            cols = range(self.n_variables, self.system.n_columns)
+            return self.system.substitute(cols, self.target_parameters)
+        return self.system
+
+
+def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOptions | None = None,
+                on_finished=None) -> list[PathResult]:
+    """Track the given paths of ``plan`` from ``t = 0`` to their endpoints, as one batch.
+
+    The main segment runs to ``t = 1 - r`` (``r`` the endgame radius); :func:`.endgame.endgame`
+    finishes each path; the endpoints are refined and classified.
+    """
+    homotopy, _ = plan.build()
+    topts = options or plan.tracker
+    numbers = np.asarray(path_numbers, dtype=np.int64)
+    B = numbers.size
+    X0 = plan.start_points(numbers)
+    t_end = 1.0 - plan.endgame.start_radius
+    main = track(homotopy, X0, LineSegment(np.zeros(B), np.full(B, t_end)), topts)
+    arrived = np.flatnonzero(main.status == TrackStatus.DONE)
+    if on_finished is not None and B - arrived.size:
+        on_finished(B - arrived.size)
+    X = np.full_like(main.X, np.nan)
+    status = np.full(B, 3, dtype=np.int8)   # EndStatus.FAILED unless the endgame says otherwise
+    winding = np.zeros(B, dtype=np.int64)
+    if arrived.size:
+        end = endgame(homotopy, main.X[arrived], plan.endgame, topts, on_finished)
+        X[arrived], status[arrived], winding[arrived] = end.X, end.status, end.winding
+        main.steps[arrived] += end.steps
+    return classify(plan.affine_target(), homotopy.columns, numbers, X, status, winding, main.steps,
+                    plan.endgame.infinity_tol)
+
+
+def retrack_suspects(plan: SolvePlan, results: list[PathResult]) -> list[PathResult]:
+    """Re-track failed paths and paths that collided on a regular root, with the conservative preset.
+
+    Colliding paths are re-tracked as a group (all paths of the root) so that the one that jumped
+    is found; a collision that survives is resolved by keeping one path and failing the others.
+    """
+    by_number = {r.path_number: r for r in results}
+    _, duplicates = merge(results)
+    suspects = set(duplicates) | {r.path_number for r in results if r.return_code is ReturnCode.FAILED}
+    for sol in merge(results)[0]:
+        if any(p in duplicates for p in sol.paths):
+            suspects |= set(sol.paths)
+    if not suspects:
+        return results
+    redo = track_paths(plan, sorted(suspects), PRESETS["conservative"])
+    by_number.update({r.path_number: r for r in redo})
+    merged = list(by_number.values())
+    _, still = merge(merged)
+    for p in still:
+        r = by_number[p]
+        by_number[p] = replace(r, return_code=ReturnCode.FAILED, solution=np.full_like(r.solution, np.nan))
+    return sorted(by_number.values(), key=lambda r: r.path_number)
+
+
+def make_plan(system, *, seed: int = 0, start_system: str = "total_degree", variable_groups=None,
+              parameters=None, start_solutions=None, start_parameters=None, target_parameters=None,
+              tracker_options: TrackerOptions | None = None,
+              endgame_options: EndgameOptions | None = None) -> tuple[PolynomialSystem, SolvePlan]:
+    """Validate the arguments of :func:`solve` and build its plan (see there)."""
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise InvalidInputError(f"seed: expected a non-negative integer, got {seed!r}")
+    system = as_system(system)
+    n = system.n_variables
+    if system.n_equations != n:
+        system.require_square()
+    compiled = system.compile()
+    if start_solutions is not None:
+        if not system.parameters:
+            raise InvalidInputError("start_solutions: a parameter homotopy needs a system with parameters")
+        p0, p1 = (_vector(v, len(system.parameters), name) for v, name in
+                  ((start_parameters, "start_parameters"), (target_parameters, "target_parameters")))
+        S = np.atleast_2d(np.asarray(start_solutions, dtype=np.complex128))
+        if S.shape[1] != n or not np.isfinite(S).all():
+            raise InvalidInputError(f"start_solutions: expected finite rows of {n} coordinates, got shape {S.shape}")
+        groups = [list(range(n))]
+        plan = SolvePlan(compiled, groups, "parameter", int(seed), start_solutions=S,
+                         start_parameters=p0, target_parameters=p1)
+    else:
+        system.require_square()
+        if system.parameters:
+            values = _vector(parameters, len(system.parameters), "parameters")
+            compiled = compiled.substitute(range(n, compiled.n_columns), values)
+        if start_system not in START_SYSTEMS:
+            raise InvalidInputError(f"start_system: expected one of {', '.join(START_SYSTEMS)}, got {start_system!r}")
+        groups = _groups(system, variable_groups) if start_system == "multihomogeneous" else [list(range(n))]
+        plan = SolvePlan(compiled, groups, start_system, int(seed))
+    if tracker_options is not None:
+        plan.tracker = tracker_options
+    if endgame_options is not None:
+        plan.endgame = endgame_options
+    return system, plan
+
+
+def _vector(values, size: int, name: str) -> np.ndarray:
+    if values is None:
+        raise InvalidInputError(f"{name}: the system has {size} parameter(s); give their values")
+    try:
+        v = np.asarray(values, dtype=np.complex128).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name}: expected {size} numbers, got {values!r}") from exc
+    if v.size != size or not np.isfinite(v).all():
+        raise InvalidInputError(f"{name}: expected {size} finite numbers, got {values!r}")
+    return v
+
+
+def _groups(system: PolynomialSystem, variable_groups) -> list[list[int]]:
+    names = system.variable_names
+    if variable_groups is None:
+        raise InvalidInputError("variable_groups: a multihomogeneous start needs the variable groups")
+    groups = []
+    for group in variable_groups:
+        idx = []
+        for v in group:
+            name = str(v)
+            if name not in names:
+                raise InvalidInputError(f"variable_groups: {name!r} is not a variable of the system")
+            idx.append(names.index(name))
+        groups.append(idx)
+    flat = sorted(i for g in groups for i in g)
+    if flat != list(range(len(names))) or any(not g for g in groups):
+        raise InvalidInputError("variable_groups: the groups must partition the variables, each variable once")
+    return groups
+
+
+def solve(system, *, backend: str = "serial", workers: int | None = None, seed: int = 0,
+          start_system: str = "total_degree", variable_groups=None, parameters=None,
+          start_solutions=None, start_parameters=None, target_parameters=None,
+          tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
+          progress: bool = False) -> SolveResult:
+    """Solve a square polynomial system, or move solutions along a parameter homotopy.
+
+    Args:
+        system: a :class:`PolynomialSystem`, a list of equations (sympy or strings), or the
+            path of a PHCpack file.
+        backend: where the paths are tracked (``"serial"``: in this process).
+        workers: number of workers for a parallel backend.
+        seed: seeds every random choice; the same seed gives the same result, bit for bit.
+        start_system: ``"total_degree"`` (Bézout number of paths) or ``"multihomogeneous"``
+            (with ``variable_groups``, a partition of the variables by name).
+        parameters: values of the system's parameters, for a total-degree or multi-homogeneous solve.
+        start_solutions, start_parameters, target_parameters: a parameter homotopy that moves
+            the solutions of the system at ``start_parameters`` to ``target_parameters``.
+        tracker_options, endgame_options: override the defaults.
+        progress: show a progress bar over paths (on a terminal).
+
+    Returns:
+        A :class:`SolveResult`.
+
+    Raises:
+        SystemFormatError: the system is invalid (see :class:`PolynomialSystem`) or not square.
+        InvalidInputError: another argument is invalid.
+    """
+    from scheduler import run_solve
+
+    system, plan = make_plan(system, seed=seed, start_system=start_system, variable_groups=variable_groups,
+                             parameters=parameters, start_solutions=start_solutions,
+                             start_parameters=start_parameters, target_parameters=target_parameters,
+                             tracker_options=tracker_options, endgame_options=endgame_options)
+    results = run_solve(plan, backend=backend, workers=workers, progress=progress)
+    return SolveResult(system.variable_names, results, plan.seed, plan.start_system)

@@ -1,0 +1,1 @@
+"""Execution backends for path-tracking tasks."""
