@@ -51,7 +51,8 @@ def newton(homotopy, X: np.ndarray, t: np.ndarray, tol: float, max_iterations: i
     for it in range(max_iterations):
         update, v, _ = homotopy.newton_tangent(X[active], t[active])
         Xa = X[active] + update
-        d = max_norm(update) / (1.0 + max_norm(Xa))
+        with np.errstate(invalid="ignore"):
+            d = max_norm(update) / (1.0 + max_norm(Xa))
         X[active] = Xa
         dXdt[active] = v
         iterations[active] += 1

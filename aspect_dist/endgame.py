@@ -34,16 +34,24 @@ class EndgameOptions:
         samples_per_loop: equally spaced samples per loop around ``t = 1``.
         max_winding: loops tried before giving up at one radius.
         cauchy_tol: relative agreement of two successive Cauchy estimates.
-        cauchy_residual: largest ``|H(estimate, 1)|_∞`` (relative to the coefficients) accepted.
+        cauchy_residual: largest backward error of an accepted Cauchy estimate.
         direct_max_steps: steps allowed to the direct finish before the Cauchy endgame takes over.
         closure_tol: relative distance at which a loop is taken as closed.
-        regular_condition: a directly tracked endpoint with a smaller condition number is regular.
+        regular_condition: a directly tracked endpoint whose row-scaled Jacobian has a smaller
+            condition number is regular.
         infinity_tol: a homogenizing coordinate below this (relative) is at infinity.
         valuation_min, valuation_tol: the at-infinity test: the valuation estimate ``ν`` of the
             homogenizing coordinates exceeds ``valuation_min`` and changed by less than the
             fraction ``valuation_tol`` since the previous radius.  (At a finite endpoint with
             winding number ``c``, ``ν`` decays by the factor ``ratio^(1/c)`` per radius, so
             endpoints with ``c`` up to about 100 are never mistaken for points at infinity.)
+        valuation_radius: the at-infinity test is trusted only at radii below it: a path that
+            passes near infinity (cyclic-7 has such paths) can show a steady valuation over
+            several radii before it turns back to a finite root.
+        stall_radius: a path that stalls below this radius while its valuation says it diverges
+            is at infinity (the Jacobian at a singular point at infinity stops the tracker).
+        loop_valuation: Cauchy loops are run only where ``|ν|`` was below it at the last two
+            radii (the endpoint looks finite).
     """
 
     start_radius: float = 0.1
@@ -53,16 +61,20 @@ class EndgameOptions:
     max_winding: int = 16
     cauchy_tol: float = 1e-8
     closure_tol: float = 1e-7
-    cauchy_residual: float = 1e-6
-    direct_max_steps: int = 50
-    regular_condition: float = 1e6
+    cauchy_residual: float = 1e-7
+    direct_max_steps: int = 15
+    regular_condition: float = 1e8
     infinity_tol: float = 1e-8
     valuation_min: float = 0.1
     valuation_tol: float = 0.01
+    valuation_radius: float = 1e-8
+    stall_radius: float = 1e-6
+    loop_valuation: float = 0.05
 
 
-# Endgame segments (short lines in s, arcs of 2π/M) are tracked with steps up to the whole segment.
-LOCAL_INITIAL_STEP, LOCAL_MAX_STEP = 0.25, 1.0
+# Endgame segments (short lines in s, arcs of 2π/M) are tracked with steps up to the whole segment;
+# where a stall is the expected sign of a singular endpoint, steps stop shrinking at LOCAL_MIN_STEP.
+LOCAL_INITIAL_STEP, LOCAL_MAX_STEP, LOCAL_MIN_STEP = 0.25, 1.0, 1e-4
 
 
 class EndStatus(IntEnum):
@@ -89,12 +101,16 @@ def homogeneous_ratio(X: np.ndarray, columns) -> np.ndarray:
 
 
 def _on_target(homotopy, X, tol):
-    """Rows of ``X`` where ``|H(X, 1)|_∞`` is below ``tol`` relative to the largest coefficient."""
+    """Rows of ``X`` whose backward error at ``t = 1`` is below ``tol``."""
     if not X.shape[0]:
         return np.zeros(0, dtype=bool)
-    H, _, _ = homotopy.evaluate(X, np.ones(X.shape[0], dtype=np.complex128))
-    scale = 1.0 + np.abs(homotopy.system.coefficients).max()
-    return max_norm(H) < tol * scale
+    return homotopy.backward_error(X, np.ones(X.shape[0], dtype=np.complex128)) < tol
+
+
+def row_scaled_condition(homotopy, X) -> np.ndarray:
+    """Condition numbers of ``H_X(X, 1)`` with its rows scaled to unit max-norm."""
+    _, HX, _ = homotopy.evaluate(X, np.ones(X.shape[0], dtype=np.complex128))
+    return condition_numbers(HX / np.maximum(np.abs(HX).max(axis=2, keepdims=True), 1e-300))
 
 
 def _cauchy_loops(homotopy, X, radius, opts: EndgameOptions, topts: TrackerOptions):
@@ -139,6 +155,8 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
     """Finish paths given at ``t = 1 - opts.start_radius`` (rows of ``X``)."""
     B = X.shape[0]
     topts = replace(topts, initial_step=LOCAL_INITIAL_STEP, max_step=LOCAL_MAX_STEP)
+    # below stall_radius a stalling path is expected (singular endpoint): let it stall cheaply
+    quick = replace(topts, min_step=LOCAL_MIN_STEP)
     out = np.full_like(X, np.nan)
     status = np.full(B, EndStatus.FAILED, dtype=np.int8)
     winding = np.zeros(B, dtype=np.int64)
@@ -149,8 +167,7 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
     steps += direct.steps
     done = np.flatnonzero(direct.status == TrackStatus.DONE)
     if done.size:
-        _, HX, _ = homotopy.evaluate(direct.X[done], np.ones(done.size, dtype=np.complex128))
-        regular = done[condition_numbers(HX) < opts.regular_condition]
+        regular = done[row_scaled_condition(homotopy, direct.X[done]) < opts.regular_condition]
         out[regular] = direct.X[regular]
         status[regular] = EndStatus.REGULAR
         winding[regular] = 1
@@ -166,7 +183,8 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
     while pending.size and radius * opts.ratio >= opts.min_radius:
         new_radius = radius * opts.ratio
         st = track(homotopy, current, LineSegment(np.full(pending.size, 1 - radius),
-                                                  np.full(pending.size, 1 - new_radius)), topts)
+                                                  np.full(pending.size, 1 - new_radius)),
+                   quick if radius <= opts.stall_radius else topts)
         steps[pending] += st.steps
         radius = new_radius
         alive = st.status == TrackStatus.DONE
@@ -174,13 +192,16 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         rho = homogeneous_ratio(current, homotopy.columns)
         with np.errstate(divide="ignore", invalid="ignore"):
             nu = np.log(rho / rho_prev) / np.log(opts.ratio)
+        settled = radius <= opts.valuation_radius
         diverging = alive & (nu > opts.valuation_min)
-        infinite = diverging & (np.abs(nu - nu_prev) < opts.valuation_tol * nu)
+        steady = np.abs(nu - nu_prev) < opts.valuation_tol * nu
+        infinite = diverging & ((settled & steady) | (rho < opts.infinity_tol))
         status[pending[infinite]] = EndStatus.INFINITE
         out[pending[infinite]] = current[infinite]
         # Cauchy loops only where the valuation says the endpoint is finite
-        looping = np.flatnonzero(alive & ~diverging)
-        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], radius, opts, topts)
+        looping = np.flatnonzero(alive & (np.abs(nu) < opts.loop_valuation)
+                                 & (np.abs(nu_prev) < opts.loop_valuation))
+        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], radius, opts, quick)
         steps[pending[looping]] += loop_steps
         estimates = np.full_like(current, np.nan)
         estimates[looping] = estimate
@@ -190,6 +211,10 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         out[pending[converged]] = estimate[agree]
         status[pending[converged]] = EndStatus.CAUCHY
         winding[pending[converged]] = w[agree]
+        # a path that stalls while diverging is at infinity
+        lost = ~alive & (radius <= opts.stall_radius) & (nu_prev > opts.valuation_min)
+        status[pending[lost]] = EndStatus.INFINITE
+        out[pending[lost]] = current[lost]
         keep = alive & ~infinite
         keep[converged] = False
         if on_finished is not None:

@@ -118,6 +118,11 @@ class CompiledSystem:
         _evaluate_kernel(Y, *self.kernel_arrays, F, J)
         return F, J
 
+    def absolute(self) -> "CompiledSystem":
+        """The same terms with coefficients ``|c|``: evaluated at ``|x|`` it bounds ``|F(x)|``."""
+        return CompiledSystem(self.exponents, np.abs(self.coefficients).astype(np.complex128),
+                              self.equation_starts, self.n_variables)
+
     def substitute(self, columns: Sequence[int], values: Sequence[complex]) -> "CompiledSystem":
         """Fix the given (parameter) columns to values; they are removed from the system."""
         cols = list(columns)

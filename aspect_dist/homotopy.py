@@ -167,6 +167,19 @@ class Homotopy:
                                update, tangent, residual)
         return update, tangent, residual
 
+    def backward_error(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """``max_i |H_i| / (Σ_terms |c| |X|^e)`` row by row: the residual relative to the size of
+        the terms that cancel in it, independent of how the equations and coordinates are scaled."""
+        B, N = X.shape
+        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
+        Y = np.concatenate([X, q], axis=1)
+        F, _ = self.system.evaluate(Y)
+        size, _ = self.system.absolute().evaluate(np.abs(Y).astype(np.complex128))
+        patch = np.abs(self.patches.residual(X)) / (1.0 + np.abs(X) @ np.abs(self.patches.A).T)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rel = np.abs(F) / np.maximum(size.real, 1e-300)
+        return np.maximum(rel.max(axis=1), patch.max(axis=1))
+
     def evaluate(self, X: np.ndarray, t: np.ndarray):
         """``H (B, N)``, ``H_X (B, N, N)`` and ``H_t (B, N)`` (numpy; for diagnostics)."""
         B, N = X.shape
