@@ -1,0 +1,29 @@
+"""aspect-dist: exact aspect graphs of algebraic surfaces by distributed homotopy continuation.
+
+The modules, in dependency order, read as the continuation engine (the paper's App. D):
+errors → polynomial systems → batched evaluation → start systems → homotopies → predictor,
+corrector → tracker → endgame → refinement → results → solve.
+"""
+
+from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
+from .polynomial import PolynomialSystem
+from .evaluation import CompiledSystem
+from .phc import parse_phc, read_phc, write_phc
+from .start_systems import MultiHomogeneousStart, TotalDegreeStart
+from .homotopy import Homotopy, parameter_homotopy, straight_line
+from .tracker import PRESETS, TrackerOptions
+from .endgame import EndgameOptions
+from .path_result import PathResult, ReturnCode
+from .result import Solution, SolveResult
+from .solve import solve
+from .examples import example_names, example_system
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AspectDistError", "InvalidInputError", "SolveError", "SystemFormatError",
+    "PolynomialSystem", "CompiledSystem", "parse_phc", "read_phc", "write_phc",
+    "TotalDegreeStart", "MultiHomogeneousStart", "Homotopy", "straight_line", "parameter_homotopy",
+    "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",
+    "solve", "example_names", "example_system",
+]

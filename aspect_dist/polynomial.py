@@ -24,6 +24,8 @@ _TRANSFORMATIONS = standard_transformations + (convert_xor,)
 _IDENTIFIER = re.compile(r"(?<![\w.])([A-Za-z_]\w*)(\s*\()?")
 # Names that keep their sympy meaning when they appear in a string.
 _RESERVED = {"I": sympy.I, "pi": sympy.pi}
+# Names of non-finite numbers (any case): read as such, so that validation refuses them.
+_NON_FINITE = {"nan": sympy.nan, "inf": sympy.oo, "infinity": sympy.oo}
 
 
 def symbol_names_in(text: str) -> list[str]:
@@ -31,7 +33,7 @@ def symbol_names_in(text: str) -> list[str]:
     names: list[str] = []
     for match in _IDENTIFIER.finditer(text):
         name, call = match.group(1), match.group(2)
-        if call is None and name not in _RESERVED and name not in names:
+        if call is None and name not in _RESERVED and name.lower() not in _NON_FINITE and name not in names:
             names.append(name)
     return names
 
@@ -50,6 +52,9 @@ def parse_polynomial(text: str, *, label: str = "equation", imaginary_unit: Sequ
         raise SystemFormatError(f"{label} is empty")
     local = {name: sympy.Symbol(name) for name in symbol_names_in(text)}
     local.update(_RESERVED)
+    for match in _IDENTIFIER.finditer(text):
+        if match.group(1).lower() in _NON_FINITE:
+            local[match.group(1)] = _NON_FINITE[match.group(1).lower()]
     for unit in imaginary_unit:
         local[unit] = sympy.I
     try:

@@ -1,0 +1,124 @@
+"""The ``aspect-dist`` command line (also ``python -m aspect_dist``).
+
+Every error the user can cause prints one line, ``aspect-dist: error: ...``, and exits with 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import AspectDistError, InvalidInputError
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        self.exit(EXIT_USAGE, f"aspect-dist: error: {message}\n")
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from scheduler import BACKENDS
+
+    parser = _Parser(prog="aspect-dist", description="Exact aspect graphs of algebraic surfaces "
+                     "by distributed homotopy continuation.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    solve = sub.add_parser("solve", help="solve a polynomial system given in PHCpack format",
+                           description="Solve a square polynomial system by homotopy continuation.")
+    solve.add_argument("file", metavar="FILE",
+                       help="a PHCpack-format file, or the name of a built-in system (e.g. cyclic5)")
+    solve.add_argument("--backend", choices=BACKENDS, default="serial", help="where paths are tracked")
+    solve.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
+    solve.add_argument("--scheduler", metavar="ADDR", default=None,
+                       help="address of a running dask scheduler (tcp://HOST:PORT)")
+    solve.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+    solve.add_argument("--start-system", choices=("total_degree", "multihomogeneous"), default="total_degree")
+    solve.add_argument("--groups", metavar="GROUPS", default=None,
+                       help="variable groups for a multihomogeneous start, e.g. 'x,y;z'")
+    solve.add_argument("--json", metavar="OUT", default=None, help="write the result as JSON ('-': stdout)")
+    return parser
+
+
+def _load_system(file: str):
+    from .examples import example_names, example_system
+    from .phc import read_phc
+
+    path = Path(file)
+    if path.exists():
+        return read_phc(path)
+    if file in example_names():
+        return example_system(file)
+    raise InvalidInputError(f"FILE: no such file {file!r} (built-in systems: {', '.join(example_names())})")
+
+
+def _solve(args) -> int:
+    from .solve import solve
+
+    if args.scheduler is not None:
+        raise InvalidInputError("--scheduler: only the dask backend connects to a scheduler")
+    groups = None
+    if args.groups is not None:
+        groups = [[v.strip() for v in g.split(",") if v.strip()] for g in args.groups.split(";")]
+    system = _load_system(args.file)
+    started = time.perf_counter()
+    result = solve(system, backend=args.backend, workers=args.workers, seed=args.seed,
+                   start_system=args.start_system, variable_groups=groups, progress=True)
+    elapsed = time.perf_counter() - started
+    document = result.to_json()
+    if args.json == "-":
+        print(document)
+    else:
+        if args.json is not None:
+            try:
+                Path(args.json).write_text(document + "\n")
+            except OSError as exc:
+                raise InvalidInputError(f"--json: cannot write {args.json!r}: {exc.strerror}") from exc
+        s = result.summary()
+        print(f"{args.file}: {s['paths']} paths in {elapsed:.2f} s — {s['nonsingular']} nonsingular, "
+              f"{s['singular']} singular, {s['real']} real solutions; {s['at_infinity']} paths at infinity, "
+              f"{s['failed']} failed")
+        print(json.dumps(s))
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "solve":
+            return _solve(args)
+    except AspectDistError as exc:
+        print(f"aspect-dist: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("aspect-dist: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
