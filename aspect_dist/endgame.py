@@ -35,6 +35,8 @@ class EndgameOptions:
         max_winding: loops tried before giving up at one radius.
         cauchy_tol: relative agreement of two successive Cauchy estimates.
         cauchy_residual: largest backward error of an accepted Cauchy estimate.
+        descent_tol: corrector tolerance between radii, where only the valuation (a few digits)
+            is read off the path; the loops and the direct finish keep the tracker's own.
         direct_max_steps: steps allowed to the direct finish before the Cauchy endgame takes over.
         closure_tol: relative distance at which a loop is taken as closed.
         regular_condition: a directly tracked endpoint whose row-scaled Jacobian has a smaller
@@ -62,6 +64,7 @@ class EndgameOptions:
     cauchy_tol: float = 1e-8
     closure_tol: float = 1e-7
     cauchy_residual: float = 1e-7
+    descent_tol: float = 1e-6
     direct_max_steps: int = 15
     regular_condition: float = 1e8
     infinity_tol: float = 1e-8
@@ -157,6 +160,8 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
     topts = replace(topts, initial_step=LOCAL_INITIAL_STEP, max_step=LOCAL_MAX_STEP)
     # below stall_radius a stalling path is expected (singular endpoint): let it stall cheaply
     quick = replace(topts, min_step=LOCAL_MIN_STEP)
+    descent = replace(topts, corrector_tol=opts.descent_tol)
+    quick_descent = replace(quick, corrector_tol=opts.descent_tol)
     out = np.full_like(X, np.nan)
     status = np.full(B, EndStatus.FAILED, dtype=np.int8)
     winding = np.zeros(B, dtype=np.int64)
@@ -184,7 +189,7 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         new_radius = radius * opts.ratio
         st = track(homotopy, current, LineSegment(np.full(pending.size, 1 - radius),
                                                   np.full(pending.size, 1 - new_radius)),
-                   quick if radius <= opts.stall_radius else topts)
+                   quick_descent if radius <= opts.stall_radius else descent)
         steps[pending] += st.steps
         radius = new_radius
         alive = st.status == TrackStatus.DONE

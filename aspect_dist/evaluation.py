@@ -2,8 +2,9 @@
 
 A :class:`CompiledSystem` is a sparse list of terms: integer exponents ``(T, m)``, complex
 coefficients ``(T,)`` and, for each equation, the range of its terms.  It carries no Python
-callables, so it pickles and travels as msgpack.  Evaluation runs a numba kernel over the batch:
-each term is a product of factors ``x_j^e``; prefix and suffix products give every partial
+callables, so it pickles and travels as msgpack.  Evaluation runs a numba kernel over the batch, ``LANES``
+points at a time with real and imaginary parts apart, so that the inner loops vectorize; each
+term is a product of factors ``x_j^e`` and prefix and suffix products give every partial
 derivative of the term without division (exact at coordinates equal to zero).
 :func:`evaluate_numpy` is the same computation in vectorized numpy, kept as the independent check
 of the kernel and as the baseline it is measured against (``benchmarks/bench_evaluation.py``).
@@ -18,51 +19,111 @@ import numba
 import numpy as np
 
 
+LANES = 32  # points evaluated together: the inner loops run over them and vectorize (SIMD)
+
+
 @numba.njit(cache=True, nogil=True, fastmath=True)
-def _evaluate_point(y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, pw, pre, f, J):
-    """``f = P(y)`` and ``J = dP/dy`` at one point ``y (m,)``; ``pw`` and ``pre`` are scratch."""
-    m = y.size
+def _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws):
+    """``F`` and ``J = dF/dY`` at the ``L`` points ``Yr + i Yi`` (``(m, LANES)``) into ``ws``.
+
+    Real and imaginary parts are kept apart so that every inner loop is a plain float loop
+    over the lanes.  Each term ``c ∏ y_v^e`` is accumulated as prefix products ``pre``; a sweep
+    back with the suffix product ``s`` gives each partial derivative without division.
+    """
+    pwr, pwi, prer, prei, sr, si, Fr, Fi, Jr, Ji = ws
+    m = Yr.shape[0]
     for j in range(m):
-        pw[j, 0] = 1.0
+        for l in range(L):
+            pwr[j, 0, l] = 1.0
+            pwi[j, 0, l] = 0.0
         for e in range(1, col_deg[j] + 1):
-            pw[j, e] = pw[j, e - 1] * y[j]
+            for l in range(L):
+                a = pwr[j, e - 1, l]
+                b = pwi[j, e - 1, l]
+                pwr[j, e, l] = a * Yr[j, l] - b * Yi[j, l]
+                pwi[j, e, l] = a * Yi[j, l] + b * Yr[j, l]
     for i in range(eq_starts.size - 1):
-        acc = 0.0j
+        for l in range(L):
+            Fr[i, l] = 0.0
+            Fi[i, l] = 0.0
         for j in range(m):
-            J[i, j] = 0.0
+            for l in range(L):
+                Jr[i, j, l] = 0.0
+                Ji[i, j, l] = 0.0
         for t in range(eq_starts[i], eq_starts[i + 1]):
             k0 = fac_starts[t]
             nf = fac_starts[t + 1] - k0
-            pre[0] = coefs[t]
+            for l in range(L):
+                prer[0, l] = cr[t]
+                prei[0, l] = ci[t]
             for q in range(nf):
-                pre[q + 1] = pre[q] * pw[fac_vars[k0 + q], fac_exps[k0 + q]]
-            acc += pre[nf]
-            suffix = 1.0 + 0.0j
+                v = fac_vars[k0 + q]
+                e = fac_exps[k0 + q]
+                for l in range(L):
+                    a, b = prer[q, l], prei[q, l]
+                    c, d = pwr[v, e, l], pwi[v, e, l]
+                    prer[q + 1, l] = a * c - b * d
+                    prei[q + 1, l] = a * d + b * c
+            for l in range(L):
+                Fr[i, l] += prer[nf, l]
+                Fi[i, l] += prei[nf, l]
+                sr[l] = 1.0
+                si[l] = 0.0
             for q in range(nf - 1, -1, -1):
                 v = fac_vars[k0 + q]
                 e = fac_exps[k0 + q]
                 if e == 1:
-                    J[i, v] += pre[q] * suffix
-                    suffix *= y[v]
+                    for l in range(L):
+                        a, b, c, d = prer[q, l], prei[q, l], sr[l], si[l]
+                        Jr[i, v, l] += a * c - b * d
+                        Ji[i, v, l] += a * d + b * c
+                        yr, yi = Yr[v, l], Yi[v, l]
+                        sr[l] = c * yr - d * yi
+                        si[l] = c * yi + d * yr
                 else:
-                    J[i, v] += (pre[q] * suffix) * (e * pw[v, e - 1])
-                    suffix *= pw[v, e]
-        f[i] = acc
+                    for l in range(L):
+                        a, b, c, d = prer[q, l], prei[q, l], sr[l], si[l]
+                        gr, gi = a * c - b * d, a * d + b * c
+                        hr, hi = e * pwr[v, e - 1, l], e * pwi[v, e - 1, l]
+                        Jr[i, v, l] += gr * hr - gi * hi
+                        Ji[i, v, l] += gr * hi + gi * hr
+                        pr, pi = pwr[v, e, l], pwi[v, e, l]
+                        sr[l] = c * pr - d * pi
+                        si[l] = c * pi + d * pr
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
-def _scratch(coefs, fac_starts, col_deg, m):
-    max_fac = 1
-    for t in range(coefs.size):
-        max_fac = max(max_fac, fac_starts[t + 1] - fac_starts[t])
-    return np.empty((m, col_deg.max() + 1), dtype=np.complex128), np.empty(max_fac + 1, dtype=np.complex128)
+@numba.njit(cache=True, nogil=True)
+def _workspace(n, m, fac_starts, col_deg):
+    """Scratch arrays of :func:`_evaluate_block` for ``n`` equations in ``m`` columns."""
+    K = 1
+    for t in range(fac_starts.size - 1):
+        K = max(K, fac_starts[t + 1] - fac_starts[t])
+    D = col_deg.max() + 1
+    return (np.empty((m, D, LANES)), np.empty((m, D, LANES)), np.empty((K + 1, LANES)),
+            np.empty((K + 1, LANES)), np.empty(LANES), np.empty(LANES), np.empty((n, LANES)),
+            np.empty((n, LANES)), np.empty((n, m, LANES)), np.empty((n, m, LANES)))
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def _evaluate_kernel(Y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, F, J):
-    pw, pre = _scratch(coefs, fac_starts, col_deg, Y.shape[1])
-    for b in range(Y.shape[0]):
-        _evaluate_point(Y[b], eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, pw, pre, F[b], J[b])
+    B, m = Y.shape
+    n = eq_starts.size - 1
+    ws = _workspace(n, m, fac_starts, col_deg)
+    Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
+    cr, ci = coefs.real.copy(), coefs.imag.copy()
+    Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
+    for b0 in range(0, B, LANES):
+        L = min(LANES, B - b0)
+        for l in range(L):
+            for j in range(m):
+                Yr[j, l] = Y[b0 + l, j].real
+                Yi[j, l] = Y[b0 + l, j].imag
+        _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
+        for l in range(L):
+            for i in range(n):
+                F[b0 + l, i] = complex(Fr[i, l], Fi[i, l])
+                for j in range(m):
+                    J[b0 + l, i, j] = complex(Jr[i, j, l], Ji[i, j, l])
 
 
 @dataclass(frozen=True)

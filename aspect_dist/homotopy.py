@@ -24,7 +24,7 @@ from typing import Sequence
 import numba
 import numpy as np
 
-from .evaluation import CompiledSystem, _evaluate_point, _scratch
+from .evaluation import LANES, CompiledSystem, _evaluate_block, _workspace
 from .start_systems import group_columns
 
 
@@ -49,17 +49,21 @@ class Patches:
         return X
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, fastmath=True)
 def _solve_inplace(M, R):
-    """Gaussian elimination with partial pivoting: ``M X = R``; ``R`` is overwritten by ``X``."""
+    """Gaussian elimination with partial pivoting: ``M X = R``; ``R`` is overwritten by ``X``.
+
+    Pivots are chosen by ``|re| + |im|`` (no square root; any norm serves for pivoting).
+    """
     N = M.shape[0]
     r = R.shape[1]
     for c in range(N):
         p = c
-        best = abs(M[c, c])
+        best = abs(M[c, c].real) + abs(M[c, c].imag)
         for i in range(c + 1, N):
-            if abs(M[i, c]) > best:
-                best = abs(M[i, c])
+            size = abs(M[i, c].real) + abs(M[i, c].imag)
+            if size > best:
+                best = size
                 p = i
         if best == 0.0:
             return False
@@ -93,45 +97,53 @@ def _newton_tangent_kernel(X, t, q0, dq, A, eq_starts, coefs, fac_starts, fac_va
     n = eq_starts.size - 1
     P = q0.size
     m = N + P
-    pw, pre = _scratch(coefs, fac_starts, col_deg, m)
-    y = np.empty(m, dtype=np.complex128)
-    f = np.empty(n, dtype=np.complex128)
-    J = np.empty((n, m), dtype=np.complex128)
+    ws = _workspace(n, m, fac_starts, col_deg)
+    Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
+    cr, ci = coefs.real.copy(), coefs.imag.copy()
+    Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
     M = np.empty((N, N), dtype=np.complex128)
     R = np.empty((N, 2), dtype=np.complex128)
-    for b in range(B):
-        for j in range(N):
-            y[j] = X[b, j]
-        for p in range(P):
-            y[N + p] = q0[p] + t[b] * dq[p]
-        _evaluate_point(y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, pw, pre, f, J)
-        res = 0.0
-        for i in range(n):
-            ht = 0.0j
+    for b0 in range(0, B, LANES):
+        L = min(LANES, B - b0)
+        for l in range(L):
+            for j in range(N):
+                Yr[j, l] = X[b0 + l, j].real
+                Yi[j, l] = X[b0 + l, j].imag
             for p in range(P):
-                ht += J[i, N + p] * dq[p]
-            for j in range(N):
-                M[i, j] = J[i, j]
-            R[i, 0] = -f[i]
-            R[i, 1] = -ht
-            res = max(res, abs(f[i]))
-        for g in range(A.shape[0]):
-            s = -1.0 + 0.0j
-            for j in range(N):
-                M[n + g, j] = A[g, j]
-                s += A[g, j] * X[b, j]
-            R[n + g, 0] = -s
-            R[n + g, 1] = 0.0
-            res = max(res, abs(s))
-        residual[b] = res
-        if _solve_inplace(M, R):
-            for j in range(N):
-                update[b, j] = R[j, 0]
-                tangent[b, j] = R[j, 1]
-        else:
-            for j in range(N):
-                update[b, j] = np.nan
-                tangent[b, j] = np.nan
+                q = q0[p] + t[b0 + l] * dq[p]
+                Yr[N + p, l] = q.real
+                Yi[N + p, l] = q.imag
+        _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
+        for l in range(L):
+            b = b0 + l
+            res = 0.0
+            for i in range(n):
+                ht = 0.0j
+                for p in range(P):
+                    ht += complex(Jr[i, N + p, l], Ji[i, N + p, l]) * dq[p]
+                for j in range(N):
+                    M[i, j] = complex(Jr[i, j, l], Ji[i, j, l])
+                f = complex(Fr[i, l], Fi[i, l])
+                R[i, 0] = -f
+                R[i, 1] = -ht
+                res = max(res, abs(f))
+            for g in range(A.shape[0]):
+                s = -1.0 + 0.0j
+                for j in range(N):
+                    M[n + g, j] = A[g, j]
+                    s += A[g, j] * X[b, j]
+                R[n + g, 0] = -s
+                R[n + g, 1] = 0.0
+                res = max(res, abs(s))
+            residual[b] = res
+            if _solve_inplace(M, R):
+                for j in range(N):
+                    update[b, j] = R[j, 0]
+                    tangent[b, j] = R[j, 1]
+            else:
+                for j in range(N):
+                    update[b, j] = np.nan
+                    tangent[b, j] = np.nan
 
 
 class Homotopy:
