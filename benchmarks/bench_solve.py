@@ -38,13 +38,11 @@ def run_timed(cmd: list[str], env=None) -> tuple[float, int, int]:
 
 
 def phc_root_count(output: Path) -> int | None:
-    """Distinct finite solutions in a ``phc -b`` output file (its 'number of regular solutions')."""
+    """Finite solutions in a ``phc -b`` output file: its regular and singular solution counts,
+    summed over the stages it reports them in (the blackbox solves some systems in pieces)."""
     text = output.read_text(errors="replace")
-    regular = re.search(r"number of regular solutions\s*:\s*(\d+)", text, re.I)
-    singular = re.search(r"number of singular solutions\s*:\s*(\d+)", text, re.I)
-    if regular:
-        return int(regular.group(1)) + (int(singular.group(1)) if singular else 0)
-    return None
+    counts = re.findall(r"number of (?:regular|singular) solutions\s*:\s*(\d+)", text, re.I)
+    return sum(map(int, counts)) if counts else None
 
 
 def main() -> None:
