@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .path_result import PathResult, ReturnCode
 
@@ -36,6 +35,8 @@ class Solution:
 def clusters(points: np.ndarray, tol: float) -> list[list[int]]:
     """Group rows of ``points (k, n)`` whose relative distance ``|a - b|_∞ / (1 + |a|_∞)`` is below
     ``tol`` (transitively).  Each group is sorted; groups are ordered by their first member."""
+    from scipy.spatial import cKDTree   # imported here: it costs a third of a second at start-up
+
     k = len(points)
     if k == 0:
         return []
