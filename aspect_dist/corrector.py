@@ -1,4 +1,4 @@
-"""Newton corrector at fixed ``t`` (the paper's eq. 21, for a homotopy), batched.
+"""Newton corrector at fixed ``t`` (the paper's eq. 21, for a homotopy), over a block of lanes.
 
 A step is accepted only when Newton converges within ``max_iterations`` and contracts at each
 iteration: a predicted point that lands outside the quadratic convergence region of its own path
@@ -7,63 +7,52 @@ is rejected (and the step halved) rather than allowed to drift onto a neighbouri
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
+import numba
 import numpy as np
 
-from .linalg import max_norm
+from .homotopy import evaluate_lanes, lane_newton_tangent
 
 CONTRACTION = 0.5  # each Newton update must be at most this fraction of the previous one
 
 
-@dataclass
-class Correction:
-    """Outcome of :func:`newton` for a batch.
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def newton(ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first):
+    """Correct ``xp[l]`` at ``t = ts[l]`` for the lanes with ``ok[l]``.
 
-    Attributes:
-        X: ``(B, N)`` corrected points.
-        converged: ``(B,)`` bool.
-        first_update: ``(B,)`` relative size of the first Newton update (the predictor's error).
-        dXdt: ``(B, N)`` tangent ``-H_X^{-1} H_t`` from the last Jacobian evaluated.
-        iterations: ``(B,)`` Jacobians evaluated.
+    Convergence: the relative update ``|ΔX|_∞ / (1 + |X|_∞)`` falls below ``tol``.  On return
+    ``converged[l]`` says whether lane ``l`` converged, ``first[l]`` is its first relative update
+    (an estimate of the predictor's error) and ``vnew[l]`` the tangent from its last Jacobian.
     """
-
-    X: np.ndarray
-    converged: np.ndarray
-    first_update: np.ndarray
-    dXdt: np.ndarray
-    iterations: np.ndarray
-
-
-def newton(homotopy, X: np.ndarray, t: np.ndarray, tol: float, max_iterations: int) -> Correction:
-    """Newton's method on ``H(·, t) = 0`` from ``X (B, N)`` at ``t (B,)``.
-
-    Convergence: the relative update ``|ΔX|_∞ / (1 + |X|_∞)`` falls below ``tol``.
-    """
-    B = X.shape[0]
-    X = X.copy()
-    converged = np.zeros(B, dtype=bool)
-    first = np.full(B, np.inf)
-    previous = np.full(B, np.inf)
-    dXdt = np.zeros_like(X)
-    iterations = np.zeros(B, dtype=np.int64)
-    active = np.arange(B)
+    eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg = kernel
+    L, N = xp.shape
+    correcting = ok.copy()
+    previous = np.full(L, np.inf)
+    for l in range(L):
+        converged[l] = False
+        first[l] = np.inf
     for it in range(max_iterations):
-        update, v, _ = homotopy.newton_tangent(X[active], t[active])
-        Xa = X[active] + update
-        with np.errstate(invalid="ignore"):
-            d = max_norm(update) / (1.0 + max_norm(Xa))
-        X[active] = Xa
-        dXdt[active] = v
-        iterations[active] += 1
-        if it == 0:
-            first[active] = d
-        finite = np.isfinite(d)
-        done = finite & (d < tol)
-        converged[active[done]] = True
-        keep = finite & ~done & (d <= CONTRACTION * previous[active])
-        previous[active] = d
-        active = active[keep]
-        if not active.size:
+        if not correcting.any():
             break
-    return Correction(X, converged, first, dXdt, iterations)
+        evaluate_lanes(xp, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi)
+        for l in range(L):
+            if not correcting[l]:
+                continue
+            if not lane_newton_tangent(ws, l, xp[l], dq, A, M, R):
+                correcting[l] = False
+                continue
+            size = 0.0
+            scale = 0.0
+            for j in range(N):
+                xp[l, j] += R[j, 0]
+                vnew[l, j] = R[j, 1]
+                size = max(size, abs(R[j, 0]))
+                scale = max(scale, abs(xp[l, j]))
+            d = size / (1.0 + scale)
+            if it == 0:
+                first[l] = d
+            if d < tol:
+                converged[l] = True
+                correcting[l] = False
+            elif not d <= CONTRACTION * previous[l]:     # also catches NaN
+                correcting[l] = False
+            previous[l] = d

@@ -23,7 +23,7 @@ LANES = 32  # points evaluated together: the inner loops run over them and vecto
 
 
 @numba.njit(cache=True, nogil=True, fastmath=True)
-def _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws):
+def evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws):
     """``F`` and ``J = dF/dY`` at the ``L`` points ``Yr + i Yi`` (``(m, LANES)``) into ``ws``.
 
     Real and imaginary parts are kept apart so that every inner loop is a plain float loop
@@ -93,8 +93,8 @@ def _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps
 
 
 @numba.njit(cache=True, nogil=True)
-def _workspace(n, m, fac_starts, col_deg):
-    """Scratch arrays of :func:`_evaluate_block` for ``n`` equations in ``m`` columns."""
+def workspace(n, m, fac_starts, col_deg):
+    """Scratch arrays of :func:`evaluate_block` for ``n`` equations in ``m`` columns."""
     K = 1
     for t in range(fac_starts.size - 1):
         K = max(K, fac_starts[t + 1] - fac_starts[t])
@@ -108,17 +108,21 @@ def _workspace(n, m, fac_starts, col_deg):
 def _evaluate_kernel(Y, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg, F, J):
     B, m = Y.shape
     n = eq_starts.size - 1
-    ws = _workspace(n, m, fac_starts, col_deg)
+    ws = workspace(n, m, fac_starts, col_deg)
     Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
     cr, ci = coefs.real.copy(), coefs.imag.copy()
     Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
     for b0 in range(0, B, LANES):
         L = min(LANES, B - b0)
+        Yr[:, :] = 0.0
+        Yi[:, :] = 0.0
         for l in range(L):
             for j in range(m):
                 Yr[j, l] = Y[b0 + l, j].real
                 Yi[j, l] = Y[b0 + l, j].imag
-        _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
+        # always the full block: every point goes through the same (vectorized) instructions,
+        # so its value does not depend on its position in the batch
+        evaluate_block(Yr, Yi, LANES, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
         for l in range(L):
             for i in range(n):
                 F[b0 + l, i] = complex(Fr[i, l], Fi[i, l])

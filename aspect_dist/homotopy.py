@@ -12,9 +12,9 @@ bounded — its homogenizing coordinate goes to zero — and is classified ``at_
 * :func:`parameter_homotopy` — ``F(X; (1 - t) p0 + t p1)``, which moves the solutions of a
   system at parameters ``p0`` to parameters ``p1`` (the sweeps of curve tracing, App. C).
 
-The hot operation, :meth:`Homotopy.newton_tangent`, is one compiled pass per path: evaluate
-``P`` and its Jacobian, append the patch rows, and solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` by LU
-with partial pivoting.
+The hot operation, :func:`lane_newton_tangent` after :func:`evaluate_lanes`, runs inside the
+compiled tracker: evaluate ``P`` and its Jacobian for a block of paths, append the patch rows,
+and solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` by LU with partial pivoting.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from typing import Sequence
 import numba
 import numpy as np
 
-from .evaluation import LANES, CompiledSystem, _evaluate_block, _workspace
+from .evaluation import CompiledSystem, evaluate_block
 from .start_systems import group_columns
 
 
@@ -90,60 +90,51 @@ def _solve_inplace(M, R):
     return True
 
 
-@numba.njit(cache=True, nogil=True)
-def _newton_tangent_kernel(X, t, q0, dq, A, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg,
-                           update, tangent, residual):
-    B, N = X.shape
-    n = eq_starts.size - 1
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def evaluate_lanes(xs, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi):
+    """Evaluate ``P`` and its Jacobian at the lanes' points ``xs[l] (N,)`` and ``t = ts[l]``.
+
+    The parameter columns get ``q0 + t dq``; results stay in the workspace ``ws``.
+    """
     P = q0.size
-    m = N + P
-    ws = _workspace(n, m, fac_starts, col_deg)
+    for l in range(L):
+        for j in range(N):
+            Yr[j, l] = xs[l, j].real
+            Yi[j, l] = xs[l, j].imag
+        for p in range(P):
+            q = q0[p] + ts[l] * dq[p]
+            Yr[N + p, l] = q.real
+            Yi[N + p, l] = q.imag
+    evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def lane_newton_tangent(ws, l, x, dq, A, M, R):
+    """After :func:`evaluate_lanes`: solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` for lane ``l``.
+
+    ``x (N,)`` is the lane's point (for the patch rows).  On return ``R[:, 0]`` is the Newton
+    update and ``R[:, 1]`` the tangent; the result is False where ``H_X`` is singular.
+    """
     Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
-    cr, ci = coefs.real.copy(), coefs.imag.copy()
-    Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
-    M = np.empty((N, N), dtype=np.complex128)
-    R = np.empty((N, 2), dtype=np.complex128)
-    for b0 in range(0, B, LANES):
-        L = min(LANES, B - b0)
-        for l in range(L):
-            for j in range(N):
-                Yr[j, l] = X[b0 + l, j].real
-                Yi[j, l] = X[b0 + l, j].imag
-            for p in range(P):
-                q = q0[p] + t[b0 + l] * dq[p]
-                Yr[N + p, l] = q.real
-                Yi[N + p, l] = q.imag
-        _evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
-        for l in range(L):
-            b = b0 + l
-            res = 0.0
-            for i in range(n):
-                ht = 0.0j
-                for p in range(P):
-                    ht += complex(Jr[i, N + p, l], Ji[i, N + p, l]) * dq[p]
-                for j in range(N):
-                    M[i, j] = complex(Jr[i, j, l], Ji[i, j, l])
-                f = complex(Fr[i, l], Fi[i, l])
-                R[i, 0] = -f
-                R[i, 1] = -ht
-                res = max(res, abs(f))
-            for g in range(A.shape[0]):
-                s = -1.0 + 0.0j
-                for j in range(N):
-                    M[n + g, j] = A[g, j]
-                    s += A[g, j] * X[b, j]
-                R[n + g, 0] = -s
-                R[n + g, 1] = 0.0
-                res = max(res, abs(s))
-            residual[b] = res
-            if _solve_inplace(M, R):
-                for j in range(N):
-                    update[b, j] = R[j, 0]
-                    tangent[b, j] = R[j, 1]
-            else:
-                for j in range(N):
-                    update[b, j] = np.nan
-                    tangent[b, j] = np.nan
+    N = x.size
+    n = Fr.shape[0]
+    P = dq.size
+    for i in range(n):
+        ht = 0.0j
+        for p in range(P):
+            ht += complex(Jr[i, N + p, l], Ji[i, N + p, l]) * dq[p]
+        for j in range(N):
+            M[i, j] = complex(Jr[i, j, l], Ji[i, j, l])
+        R[i, 0] = -complex(Fr[i, l], Fi[i, l])
+        R[i, 1] = -ht
+    for g in range(A.shape[0]):
+        s = -1.0 + 0.0j
+        for j in range(N):
+            M[n + g, j] = A[g, j]
+            s += A[g, j] * x[j]
+        R[n + g, 0] = -s
+        R[n + g, 1] = 0.0
+    return _solve_inplace(M, R)
 
 
 class Homotopy:
@@ -167,17 +158,10 @@ class Homotopy:
         self.q0 = np.asarray(q0, dtype=np.complex128)
         self.dq = np.asarray(dq, dtype=np.complex128)
 
-    def newton_tangent(self, X: np.ndarray, t: np.ndarray):
-        """Newton update ``-H_X^{-1} H``, tangent ``dX/dt = -H_X^{-1} H_t`` (both ``(B, N)``,
-        NaN where ``H_X`` is singular) and residual ``|H|_∞ (B,)`` at ``X (B, N)``, ``t (B,)``."""
-        X = np.ascontiguousarray(X, dtype=np.complex128)
-        t = np.ascontiguousarray(t, dtype=np.complex128)
-        update = np.empty_like(X)
-        tangent = np.empty_like(X)
-        residual = np.empty(X.shape[0])
-        _newton_tangent_kernel(X, t, self.q0, self.dq, self.patches.A, *self.system.kernel_arrays,
-                               update, tangent, residual)
-        return update, tangent, residual
+    @property
+    def kernel_arguments(self) -> tuple:
+        """``(q0, dq, A)`` and the system's arrays, as the compiled tracker takes them."""
+        return (self.q0, self.dq, self.patches.A) + self.system.kernel_arrays
 
     def backward_error(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
         """``max_i |H_i| / (Σ_terms |c| |X|^e)`` row by row: the residual relative to the size of

@@ -2,34 +2,72 @@
 
 The path ``H(X(τ), t(τ)) = 0`` satisfies the Davidenko equation obtained by differentiating it
 (the homotopy analogue of the paper's eq. 20).  The first stage reuses the tangent ``dX/dt``
-already computed by the corrector at the accepted point, so a step costs three new Jacobians.
+computed by the corrector at the accepted point, so a step costs three new Jacobians.  These are
+compiled functions over the tracker's block of lanes (one path per lane).
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
+from .homotopy import evaluate_lanes, lane_newton_tangent
+
+LINE, ARC = 0, 1   # segment kinds: t = a + b τ, or t = 1 - r exp(i (θ0 + Δθ τ)) with (a, b) = (r, θ0), c = Δθ
 
 
-def tangent(homotopy, X: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``dX/dt = -H_X^{-1} H_t`` at the points ``X (B, N)``, times ``t (B,)``."""
-    return homotopy.newton_tangent(X, t)[1]
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def segment_t(kind, sp, tau):
+    """``t(τ)`` on the segment with parameters ``sp (3,)``."""
+    if kind == LINE:
+        return sp[0] + sp[1] * tau
+    return 1.0 - sp[0].real * np.exp(1j * (sp[1].real + sp[2].real * tau))
 
 
-def rk4(homotopy, segment, idx: np.ndarray, X: np.ndarray, tau: np.ndarray, h: np.ndarray,
-        dXdt: np.ndarray) -> np.ndarray:
-    """Predict ``X(τ + h)`` from ``X(τ)`` with classical RK4 (local error ``O(h^5)``).
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def segment_dt(kind, sp, tau):
+    """``dt/dτ`` on the segment with parameters ``sp (3,)``."""
+    if kind == LINE:
+        return sp[1]
+    return -1j * sp[2].real * sp[0].real * np.exp(1j * (sp[1].real + sp[2].real * tau))
 
-    Args:
-        segment: the path of ``t`` in the complex plane (``t(τ, idx)``, ``dt(τ, idx)``).
-        idx: which paths of the segment these rows are.
-        dXdt: the tangent at ``X`` (first stage, reused from the corrector).
+
+RK4_NODES = (0.5, 0.5, 1.0)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def rk4(active, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok):
+    """Predict ``xp[l] ≈ X(τ_l + hh_l)`` for every active lane (local error ``O(h^5)``).
+
+    ``vs`` holds the tangents ``dX/dt`` at ``xs``; ``ok[l]`` becomes False where a stage met a
+    singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the system's arrays.
     """
-    hh = h[:, None]
-    half = tau + h / 2
-    k1 = dXdt * segment.dt(tau, idx)[:, None]
-    k2 = tangent(homotopy, X + 0.5 * hh * k1, segment.t(half, idx)) * segment.dt(half, idx)[:, None]
-    k3 = tangent(homotopy, X + 0.5 * hh * k2, segment.t(half, idx)) * segment.dt(half, idx)[:, None]
-    end = tau + h
-    k4 = tangent(homotopy, X + hh * k3, segment.t(end, idx)) * segment.dt(end, idx)[:, None]
-    return X + hh / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg = kernel
+    L, N = xs.shape
+    for l in range(L):
+        ok[l] = active[l]
+        if active[l]:
+            dt = segment_dt(kind, SP[lane_path[l]], taus[l])
+            for j in range(N):
+                K[0, l, j] = vs[l, j] * dt
+    for s in range(3):
+        c = RK4_NODES[s]
+        for l in range(L):
+            ch = c * hh[l] if active[l] else 0.0
+            for j in range(N):
+                Ys[l, j] = xs[l, j] + ch * K[s, l, j]
+            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + ch)
+        evaluate_lanes(Ys, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi)
+        for l in range(L):
+            if ok[l]:
+                if lane_newton_tangent(ws, l, Ys[l], dq, A, M, R):
+                    dt = segment_dt(kind, SP[lane_path[l]], taus[l] + c * hh[l])
+                    for j in range(N):
+                        K[s + 1, l, j] = R[j, 1] * dt
+                else:
+                    ok[l] = False
+    for l in range(L):
+        if ok[l]:
+            w = hh[l] / 6.0
+            for j in range(N):
+                xp[l, j] = xs[l, j] + w * (K[0, l, j] + 2.0 * K[1, l, j] + 2.0 * K[2, l, j] + K[3, l, j])

@@ -2,8 +2,11 @@
 
 A path is a curve ``X(τ)``, ``τ ∈ [0, 1]``, of ``H(X, t(τ)) = 0`` where ``t(τ)`` runs along a
 segment of the complex ``t`` plane (a line for the main homotopy, an arc for the Cauchy endgame).
-Each iteration takes one RK4 predictor step (:mod:`.predictor`) and a Newton correction
-(:mod:`.corrector`) for every active path at once.  Step control is per path: after an accepted
+The whole loop is compiled: a block of ``LANES`` lanes holds one path each; every iteration
+takes one RK4 predictor step (:mod:`.predictor`) and a Newton correction (:mod:`.corrector`)
+for all lanes at once (the evaluation vectorizes over the lanes), and a lane whose path is done
+takes the next waiting path.  Each path's arithmetic depends on that path alone, so the result
+of a path does not depend on the batch it was tracked in.  Step control is per path: after an accepted
 step the next one is scaled by ``(target / e)^(1/5)`` where ``e`` is the first Newton update (an
 estimate of the order-4 predictor's local error), within ``[1/2, 2]``; a rejected step halves it.
 A path whose step falls below ``min_step`` is *stalled* (singular endpoint ahead, or a failure).
@@ -14,11 +17,14 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from enum import IntEnum
 
+import numba
 import numpy as np
 
 from .corrector import newton
+from .evaluation import LANES, workspace
+from .homotopy import evaluate_lanes, lane_newton_tangent
 from .linalg import max_norm
-from .predictor import rk4, tangent
+from .predictor import ARC, LINE, rk4, segment_t
 
 
 @dataclass(frozen=True)
@@ -61,36 +67,27 @@ class TrackStatus(IntEnum):
     STALLED = 2    # step size underflow, step budget exhausted or non-finite values
 
 
+DONE, STALLED = int(TrackStatus.DONE), int(TrackStatus.STALLED)   # as the compiled kernel sees them
+
+
 class LineSegment:
     """``t(τ) = t0 + (t1 - t0) τ`` for each path (arrays ``(B,)``)."""
 
+    kind = LINE
+
     def __init__(self, t0, t1):
-        self.t0 = np.asarray(t0, dtype=np.complex128)
-        self.dt_ = np.asarray(t1, dtype=np.complex128) - self.t0
-
-    def t(self, tau, idx):
-        return self.t0[idx] + self.dt_[idx] * tau
-
-    def dt(self, tau, idx):
-        return self.dt_[idx] + 0.0 * tau
+        t0 = np.asarray(t0, dtype=np.complex128)
+        self.params = np.stack([t0, np.asarray(t1, dtype=np.complex128) - t0, np.zeros_like(t0)], axis=1)
 
 
 class ArcSegment:
     """``t(τ) = 1 - r exp(i (θ0 + Δθ τ))``: an arc of the circle of radius ``r`` around ``t = 1``."""
 
+    kind = ARC
+
     def __init__(self, radius, theta0, dtheta):
-        self.r = np.asarray(radius, dtype=np.float64)
-        self.theta0 = np.asarray(theta0, dtype=np.float64)
-        self.dtheta = np.asarray(dtheta, dtype=np.float64)
-
-    def _e(self, tau, idx):
-        return self.r[idx] * np.exp(1j * (self.theta0[idx] + self.dtheta[idx] * tau))
-
-    def t(self, tau, idx):
-        return 1.0 - self._e(tau, idx)
-
-    def dt(self, tau, idx):
-        return -1j * self.dtheta[idx] * self._e(tau, idx)
+        self.params = np.stack([np.asarray(radius, dtype=np.complex128), np.asarray(theta0, dtype=np.complex128),
+                                np.asarray(dtheta, dtype=np.complex128)], axis=1)
 
 
 @dataclass
@@ -105,55 +102,134 @@ class TrackState:
     rejected: np.ndarray
 
 
+@numba.njit(cache=True, nogil=True, fastmath=True)
+def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_iterations, target,
+                  q0, dq, A, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg,
+                  tau_out, status_out, steps_out, rejected_out):
+    B, N = X.shape
+    n = eq_starts.size - 1
+    m = N + q0.size
+    kernel = (eq_starts, coefs.real.copy(), coefs.imag.copy(), fac_starts, fac_vars, fac_exps, col_deg)
+    ws = workspace(n, m, fac_starts, col_deg)
+    Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
+    M = np.empty((N, N), dtype=np.complex128)
+    R = np.empty((N, 2), dtype=np.complex128)
+    xs = np.zeros((LANES, N), dtype=np.complex128)
+    vs = np.zeros((LANES, N), dtype=np.complex128)
+    xp = np.zeros((LANES, N), dtype=np.complex128)
+    vnew = np.zeros((LANES, N), dtype=np.complex128)
+    Ys = np.zeros((LANES, N), dtype=np.complex128)
+    K = np.zeros((4, LANES, N), dtype=np.complex128)
+    ts = np.zeros(LANES, dtype=np.complex128)
+    taus, hs, hh, first = np.zeros(LANES), np.zeros(LANES), np.zeros(LANES), np.zeros(LANES)
+    steps, rejected = np.zeros(LANES, dtype=np.int64), np.zeros(LANES, dtype=np.int64)
+    lane_path = np.zeros(LANES, dtype=np.int64)
+    active = np.zeros(LANES, dtype=np.bool_)
+    needs_v = np.zeros(LANES, dtype=np.bool_)
+    ok = np.zeros(LANES, dtype=np.bool_)
+    converged = np.zeros(LANES, dtype=np.bool_)
+    following = 0
+    while True:
+        for l in range(LANES):                    # idle lanes take the next waiting paths
+            while not active[l] and following < B:
+                p = following
+                following += 1
+                finite = True
+                for j in range(N):
+                    finite = finite and np.isfinite(X[p, j]) and np.isfinite(V[p, j])
+                tau_out[p], steps_out[p], rejected_out[p] = 0.0, 0, 0
+                if not finite:
+                    status_out[p] = STALLED
+                    continue
+                lane_path[l] = p
+                for j in range(N):
+                    xs[l, j] = X[p, j]
+                    vs[l, j] = V[p, j]
+                taus[l], hs[l], steps[l], rejected[l] = 0.0, h0, 0, 0
+                active[l] = True
+                needs_v[l] = not has_v
+        if needs_v.any():                         # tangents at the start points
+            for l in range(LANES):
+                ts[l] = segment_t(kind, SP[lane_path[l]], 0.0)
+            evaluate_lanes(xs, ts, LANES, N, q0, dq, kernel[0], kernel[1], kernel[2], kernel[3], kernel[4],
+                           kernel[5], kernel[6], ws, Yr, Yi)
+            for l in range(LANES):
+                if needs_v[l]:
+                    needs_v[l] = False
+                    if lane_newton_tangent(ws, l, xs[l], dq, A, M, R):
+                        for j in range(N):
+                            vs[l, j] = R[j, 1]
+                    else:
+                        active[l] = False
+                        status_out[lane_path[l]] = STALLED
+                        X[lane_path[l], :] = xs[l, :]
+        if not active.any():
+            break
+        for l in range(LANES):
+            hh[l] = min(hs[l], 1.0 - taus[l])
+        rk4(active, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok)
+        for l in range(LANES):
+            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + hh[l]) if ok[l] else 0.0
+        newton(ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first)
+        for l in range(LANES):
+            if not active[l]:
+                continue
+            steps[l] += 1
+            done = False
+            if converged[l]:
+                for j in range(N):
+                    xs[l, j] = xp[l, j]
+                    vs[l, j] = vnew[l, j]
+                taus[l] += hh[l]
+                factor = (target / max(first[l], 1e-300)) ** 0.2
+                hs[l] = min(hh[l] * min(max(factor, SHRINK), GROWTH), h_max)
+                if taus[l] >= 1.0 - 1e-13:
+                    taus[l] = 1.0
+                    done = True
+                    status_out[lane_path[l]] = DONE
+            else:
+                hs[l] *= REJECT
+                rejected[l] += 1
+            if not done and (hs[l] < h_min or steps[l] >= max_steps):
+                done = True
+                status_out[lane_path[l]] = STALLED
+            if done:
+                p = lane_path[l]
+                for j in range(N):
+                    X[p, j] = xs[l, j]
+                    V[p, j] = vs[l, j]
+                tau_out[p], steps_out[p], rejected_out[p] = taus[l], steps[l], rejected[l]
+                active[l] = False
+
+
+SLICE = 32 * LANES   # paths per kernel call: progress is reported between calls
+
+
 def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["default"],
           dXdt: np.ndarray | None = None, on_finished=None) -> TrackState:
     """Track every row of ``X0 (B, N)`` from ``τ = 0`` to ``τ = 1`` along ``segment``.
 
     Args:
         dXdt: the tangents at ``X0`` if already known (saves one Jacobian per path).
-        on_finished: called with the number of paths that finished in an iteration.
+        on_finished: called with the number of paths that finished, between slices of paths.
     """
     B = X0.shape[0]
     X = np.array(X0, dtype=np.complex128)
-    all_idx = np.arange(B)
-    if dXdt is None:
-        dXdt = tangent(homotopy, X, segment.t(np.zeros(B), all_idx)) if B else np.zeros_like(X)
-    dXdt = np.array(dXdt, dtype=np.complex128)
+    V = np.zeros_like(X) if dXdt is None else np.array(dXdt, dtype=np.complex128)
     tau = np.zeros(B)
-    h = np.full(B, options.initial_step)
     status = np.full(B, TrackStatus.ACTIVE, dtype=np.int8)
     steps = np.zeros(B, dtype=np.int64)
     rejected = np.zeros(B, dtype=np.int64)
-    bad = ~np.isfinite(X).all(axis=1) | ~np.isfinite(dXdt).all(axis=1)
-    status[bad] = TrackStatus.STALLED
-    while True:
-        act = np.flatnonzero(status == TrackStatus.ACTIVE)
-        if not act.size:
-            break
-        ha = np.minimum(h[act], 1.0 - tau[act])
-        Xp = rk4(homotopy, segment, act, X[act], tau[act], ha, dXdt[act])
-        corr = newton(homotopy, Xp, segment.t(tau[act] + ha, act), options.corrector_tol,
-                      options.max_corrector_iterations)
-        ok = corr.converged
-        steps[act] += 1
-        acc, rej = act[ok], act[~ok]
-        X[acc] = corr.X[ok]
-        dXdt[acc] = corr.dXdt[ok]
-        tau[acc] += ha[ok]
-        with np.errstate(divide="ignore"):
-            factor = (options.predictor_target / np.maximum(corr.first_update[ok], 1e-300)) ** 0.2
-        h[acc] = np.minimum(ha[ok] * np.clip(factor, SHRINK, GROWTH), options.max_step)
-        h[rej] *= REJECT
-        rejected[rej] += 1
-        finished = acc[tau[acc] >= 1.0 - 1e-13]
-        tau[finished] = 1.0
-        status[finished] = TrackStatus.DONE
-        stalled = act[((h[act] < options.min_step) | (steps[act] >= options.max_steps))
-                      & (status[act] == TrackStatus.ACTIVE)]
-        status[stalled] = TrackStatus.STALLED
-        if on_finished is not None and (finished.size or stalled.size):
-            on_finished(int(finished.size + stalled.size))
-    return TrackState(X, dXdt, tau, status, steps, rejected)
+    o = options
+    args = homotopy.kernel_arguments
+    for a in range(0, B, SLICE):
+        b = min(a + SLICE, B)
+        _track_kernel(X[a:b], V[a:b], dXdt is not None, segment.kind, segment.params[a:b], o.initial_step,
+                      o.max_step, o.min_step, o.max_steps, o.corrector_tol, o.max_corrector_iterations,
+                      o.predictor_target, *args, tau[a:b], status[a:b], steps[a:b], rejected[a:b])
+        if on_finished is not None:
+            on_finished(b - a)
+    return TrackState(X, V, tau, status, steps, rejected)
 
 
 def relative_distance(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
