@@ -15,17 +15,18 @@ from .homotopy import evaluate_lanes, lane_newton_tangent
 CONTRACTION = 0.5  # each Newton update must be at most this fraction of the previous one
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
-def newton(ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first):
-    """Correct ``xp[l]`` at ``t = ts[l]`` for the lanes with ``ok[l]``.
+@numba.njit(cache=True, nogil=True)
+def newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first):
+    """Correct ``xp[l]`` at ``t = ts[l]`` for the lanes ``l < L`` with ``ok[l]``.
 
     Convergence: the relative update ``|ΔX|_∞ / (1 + |X|_∞)`` falls below ``tol``.  On return
     ``converged[l]`` says whether lane ``l`` converged, ``first[l]`` is its first relative update
     (an estimate of the predictor's error) and ``vnew[l]`` the tangent from its last Jacobian.
     """
     eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg = kernel
-    L, N = xp.shape
+    N = xp.shape[1]
     correcting = ok.copy()
+    correcting[L:] = False
     previous = np.full(L, np.inf)
     for l in range(L):
         converged[l] = False

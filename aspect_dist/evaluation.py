@@ -22,7 +22,7 @@ import numpy as np
 LANES = 32  # points evaluated together: the inner loops run over them and vectorize (SIMD)
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws):
     """``F`` and ``J = dF/dY`` at the ``L`` points ``Yr + i Yi`` (``(m, LANES)``) into ``ws``.
 

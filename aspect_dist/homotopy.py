@@ -49,7 +49,7 @@ class Patches:
         return X
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def _solve_inplace(M, R):
     """Gaussian elimination with partial pivoting: ``M X = R``; ``R`` is overwritten by ``X``.
 
@@ -90,7 +90,7 @@ def _solve_inplace(M, R):
     return True
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def evaluate_lanes(xs, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi):
     """Evaluate ``P`` and its Jacobian at the lanes' points ``xs[l] (N,)`` and ``t = ts[l]``.
 
@@ -108,7 +108,7 @@ def evaluate_lanes(xs, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars
     evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def lane_newton_tangent(ws, l, x, dq, A, M, R):
     """After :func:`evaluate_lanes`: solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` for lane ``l``.
 

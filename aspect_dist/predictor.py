@@ -16,7 +16,7 @@ from .homotopy import evaluate_lanes, lane_newton_tangent
 LINE, ARC = 0, 1   # segment kinds: t = a + b τ, or t = 1 - r exp(i (θ0 + Δθ τ)) with (a, b) = (r, θ0), c = Δθ
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def segment_t(kind, sp, tau):
     """``t(τ)`` on the segment with parameters ``sp (3,)``."""
     if kind == LINE:
@@ -24,7 +24,7 @@ def segment_t(kind, sp, tau):
     return 1.0 - sp[0].real * np.exp(1j * (sp[1].real + sp[2].real * tau))
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def segment_dt(kind, sp, tau):
     """``dt/dτ`` on the segment with parameters ``sp (3,)``."""
     if kind == LINE:
@@ -35,28 +35,26 @@ def segment_dt(kind, sp, tau):
 RK4_NODES = (0.5, 0.5, 1.0)
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
-def rk4(active, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok):
-    """Predict ``xp[l] ≈ X(τ_l + hh_l)`` for every active lane (local error ``O(h^5)``).
+@numba.njit(cache=True, nogil=True)
+def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok):
+    """Predict ``xp[l] ≈ X(τ_l + hh_l)`` for the lanes ``l < L`` (local error ``O(h^5)``).
 
     ``vs`` holds the tangents ``dX/dt`` at ``xs``; ``ok[l]`` becomes False where a stage met a
     singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the system's arrays.
     """
     eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg = kernel
-    L, N = xs.shape
+    N = xs.shape[1]
     for l in range(L):
-        ok[l] = active[l]
-        if active[l]:
-            dt = segment_dt(kind, SP[lane_path[l]], taus[l])
-            for j in range(N):
-                K[0, l, j] = vs[l, j] * dt
+        ok[l] = True
+        dt = segment_dt(kind, SP[lane_path[l]], taus[l])
+        for j in range(N):
+            K[0, l, j] = vs[l, j] * dt
     for s in range(3):
         c = RK4_NODES[s]
         for l in range(L):
-            ch = c * hh[l] if active[l] else 0.0
             for j in range(N):
-                Ys[l, j] = xs[l, j] + ch * K[s, l, j]
-            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + ch)
+                Ys[l, j] = xs[l, j] + (c * hh[l]) * K[s, l, j]
+            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + c * hh[l])
         evaluate_lanes(Ys, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi)
         for l in range(L):
             if ok[l]:

@@ -2,10 +2,11 @@
 
 A path is a curve ``X(τ)``, ``τ ∈ [0, 1]``, of ``H(X, t(τ)) = 0`` where ``t(τ)`` runs along a
 segment of the complex ``t`` plane (a line for the main homotopy, an arc for the Cauchy endgame).
-The whole loop is compiled: a block of ``LANES`` lanes holds one path each; every iteration
-takes one RK4 predictor step (:mod:`.predictor`) and a Newton correction (:mod:`.corrector`)
-for all lanes at once (the evaluation vectorizes over the lanes), and a lane whose path is done
-takes the next waiting path.  Each path's arithmetic depends on that path alone, so the result
+The whole loop is compiled: up to ``LANES`` lanes hold one path each; every iteration takes
+one RK4 predictor step (:mod:`.predictor`) and a Newton correction (:mod:`.corrector`) for all
+occupied lanes at once (the evaluation vectorizes over the lanes); a lane whose path is done
+takes the next waiting path, and when none waits the occupied lanes are kept contiguous, so an
+iteration costs what its active paths cost.  Each path's arithmetic depends on that path alone, so the result
 of a path does not depend on the batch it was tracked in.  Step control is per path: after an accepted
 step the next one is scaled by ``(target / e)^(1/5)`` where ``e`` is the first Newton update (an
 estimate of the order-4 predictor's local error), within ``[1/2, 2]``; a rejected step halves it.
@@ -102,7 +103,7 @@ class TrackState:
     rejected: np.ndarray
 
 
-@numba.njit(cache=True, nogil=True, fastmath=True)
+@numba.njit(cache=True, nogil=True)
 def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_iterations, target,
                   q0, dq, A, eq_starts, coefs, fac_starts, fac_vars, fac_exps, col_deg,
                   tau_out, status_out, steps_out, rejected_out):
@@ -124,58 +125,49 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
     taus, hs, hh, first = np.zeros(LANES), np.zeros(LANES), np.zeros(LANES), np.zeros(LANES)
     steps, rejected = np.zeros(LANES, dtype=np.int64), np.zeros(LANES, dtype=np.int64)
     lane_path = np.zeros(LANES, dtype=np.int64)
-    active = np.zeros(LANES, dtype=np.bool_)
-    needs_v = np.zeros(LANES, dtype=np.bool_)
     ok = np.zeros(LANES, dtype=np.bool_)
     converged = np.zeros(LANES, dtype=np.bool_)
-    following = 0
+    following = 0   # the next path waiting for a lane
+    L = 0           # lanes 0..L-1 hold the active paths
     while True:
-        for l in range(LANES):                    # idle lanes take the next waiting paths
-            while not active[l] and following < B:
-                p = following
-                following += 1
-                finite = True
-                for j in range(N):
-                    finite = finite and np.isfinite(X[p, j]) and np.isfinite(V[p, j])
-                tau_out[p], steps_out[p], rejected_out[p] = 0.0, 0, 0
-                if not finite:
-                    status_out[p] = STALLED
-                    continue
-                lane_path[l] = p
-                for j in range(N):
-                    xs[l, j] = X[p, j]
-                    vs[l, j] = V[p, j]
-                taus[l], hs[l], steps[l], rejected[l] = 0.0, h0, 0, 0
-                active[l] = True
-                needs_v[l] = not has_v
-        if needs_v.any():                         # tangents at the start points
-            for l in range(LANES):
-                ts[l] = segment_t(kind, SP[lane_path[l]], 0.0)
-            evaluate_lanes(xs, ts, LANES, N, q0, dq, kernel[0], kernel[1], kernel[2], kernel[3], kernel[4],
-                           kernel[5], kernel[6], ws, Yr, Yi)
-            for l in range(LANES):
-                if needs_v[l]:
-                    needs_v[l] = False
-                    if lane_newton_tangent(ws, l, xs[l], dq, A, M, R):
-                        for j in range(N):
-                            vs[l, j] = R[j, 1]
-                    else:
-                        active[l] = False
-                        status_out[lane_path[l]] = STALLED
-                        X[lane_path[l], :] = xs[l, :]
-        if not active.any():
-            break
-        for l in range(LANES):
-            hh[l] = min(hs[l], 1.0 - taus[l])
-        rk4(active, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok)
-        for l in range(LANES):
-            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + hh[l]) if ok[l] else 0.0
-        newton(ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first)
-        for l in range(LANES):
-            if not active[l]:
+        start = L
+        while L < LANES and following < B:        # free lanes take the waiting paths
+            p = following
+            following += 1
+            tau_out[p], steps_out[p], rejected_out[p] = 0.0, 0, 0
+            finite = True
+            for j in range(N):
+                finite = finite and np.isfinite(X[p, j]) and np.isfinite(V[p, j])
+            if not finite:
+                status_out[p] = STALLED
                 continue
+            lane_path[L] = p
+            for j in range(N):
+                xs[L, j] = X[p, j]
+                vs[L, j] = V[p, j]
+            taus[L], hs[L], steps[L], rejected[L] = 0.0, h0, 0, 0
+            L += 1
+        if not has_v and L > start:               # tangents at the new start points
+            for l in range(start, L):
+                ts[l] = segment_t(kind, SP[lane_path[l]], 0.0)
+            evaluate_lanes(xs[start:], ts[start:], L - start, N, q0, dq, kernel[0], kernel[1], kernel[2],
+                           kernel[3], kernel[4], kernel[5], kernel[6], ws, Yr, Yi)
+            for l in range(start, L):
+                ok[l] = lane_newton_tangent(ws, l - start, xs[l], dq, A, M, R)
+                for j in range(N):
+                    vs[l, j] = R[j, 1]
+        if L == 0:
+            break
+        for l in range(L):
+            hh[l] = min(hs[l], 1.0 - taus[l])
+        rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok)
+        for l in range(L):
+            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + hh[l])
+        newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first)
+        for l in range(L - 1, -1, -1):
+            p = lane_path[l]
             steps[l] += 1
-            done = False
+            status = 0
             if converged[l]:
                 for j in range(N):
                     xs[l, j] = xp[l, j]
@@ -185,21 +177,25 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
                 hs[l] = min(hh[l] * min(max(factor, SHRINK), GROWTH), h_max)
                 if taus[l] >= 1.0 - 1e-13:
                     taus[l] = 1.0
-                    done = True
-                    status_out[lane_path[l]] = DONE
+                    status = DONE
             else:
                 hs[l] *= REJECT
                 rejected[l] += 1
-            if not done and (hs[l] < h_min or steps[l] >= max_steps):
-                done = True
-                status_out[lane_path[l]] = STALLED
-            if done:
-                p = lane_path[l]
+            if status == 0 and not (hs[l] >= h_min and steps[l] < max_steps):
+                status = STALLED
+            if status:
+                status_out[p] = status
                 for j in range(N):
                     X[p, j] = xs[l, j]
                     V[p, j] = vs[l, j]
                 tau_out[p], steps_out[p], rejected_out[p] = taus[l], steps[l], rejected[l]
-                active[l] = False
+                L -= 1                              # the last active lane moves into this one
+                if l != L:
+                    lane_path[l] = lane_path[L]
+                    for j in range(N):
+                        xs[l, j] = xs[L, j]
+                        vs[l, j] = vs[L, j]
+                    taus[l], hs[l], steps[l], rejected[l] = taus[L], hs[L], steps[L], rejected[L]
 
 
 SLICE = 32 * LANES   # paths per kernel call: progress is reported between calls
