@@ -59,6 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--start-system", choices=("total_degree", "multihomogeneous"), default="total_degree")
     solve.add_argument("--groups", metavar="GROUPS", default=None,
                        help="variable groups for a multihomogeneous start, e.g. 'x,y;z'")
+    solve.add_argument("--checkpoint", metavar="PATH", default=None,
+                       help="record finished tasks in PATH; rerunning the command resumes from it")
     solve.add_argument("--json", metavar="OUT", default=None, help="write the result as JSON ('-': stdout)")
     return parser
 
@@ -78,15 +80,16 @@ def _load_system(file: str):
 def _solve(args) -> int:
     from .solve import solve
 
-    if args.scheduler is not None:
-        raise InvalidInputError("--scheduler: only the dask backend connects to a scheduler")
     groups = None
     if args.groups is not None:
         groups = [[v.strip() for v in g.split(",") if v.strip()] for g in args.groups.split(";")]
     system = _load_system(args.file)
     started = time.perf_counter()
     result = solve(system, backend=args.backend, workers=args.workers, seed=args.seed,
+                   scheduler=args.scheduler, checkpoint=args.checkpoint,
                    start_system=args.start_system, variable_groups=groups, progress=True)
+    if result is None:          # an MPI worker rank: rank 0 reports
+        return 0
     elapsed = time.perf_counter() - started
     document = result.to_json()
     if args.json == "-":
@@ -97,10 +100,12 @@ def _solve(args) -> int:
                 Path(args.json).write_text(document + "\n")
             except OSError as exc:
                 raise InvalidInputError(f"--json: cannot write {args.json!r}: {exc.strerror}") from exc
-        s = result.summary()
-        print(f"{args.file}: {s['paths']} paths in {elapsed:.2f} s — {s['nonsingular']} nonsingular, "
-              f"{s['singular']} singular, {s['real']} real solutions; {s['at_infinity']} paths at infinity, "
-              f"{s['failed']} failed")
+        s, st = result.summary(), result.stats
+        resumed = f", {st['paths_resumed']} resumed from the checkpoint" if st.get("paths_resumed") else ""
+        print(f"{args.file}: {s['paths']} paths in {elapsed:.2f} s on {st['backend']} "
+              f"({st['workers']} worker{'s' if st['workers'] > 1 else ''}{resumed}) — {s['nonsingular']} "
+              f"nonsingular, {s['singular']} singular, {s['real']} real solutions; {s['at_infinity']} paths "
+              f"at infinity, {s['failed']} failed")
         print(json.dumps(s))
     return 0
 

@@ -18,6 +18,8 @@ from typing import Sequence
 import numba
 import numpy as np
 
+from .plain import pack_array, unpack_array
+
 
 LANES = 32  # points evaluated together: the inner loops run over them and vectorize (SIMD)
 
@@ -216,19 +218,14 @@ class CompiledSystem:
         return CompiledSystem(new, self.coefficients.copy(), self.equation_starts.copy(), n + k)
 
     def to_dict(self) -> dict:
-        """Plain data (arrays as bytes + dtype + shape) for msgpack transport."""
-        def pack(a):
-            return {"dtype": a.dtype.str, "shape": list(a.shape), "data": a.tobytes()}
-
-        return {"exponents": pack(self.exponents), "coefficients": pack(self.coefficients),
-                "equation_starts": pack(self.equation_starts), "n_variables": self.n_variables}
+        """Plain data (see :mod:`.plain`) for msgpack transport."""
+        return {"exponents": pack_array(self.exponents), "coefficients": pack_array(self.coefficients),
+                "equation_starts": pack_array(self.equation_starts), "n_variables": self.n_variables}
 
     @classmethod
     def from_dict(cls, d: dict) -> "CompiledSystem":
-        def unpack(p):
-            return np.frombuffer(p["data"], dtype=np.dtype(p["dtype"])).reshape(p["shape"]).copy()
-
-        return cls(unpack(d["exponents"]), unpack(d["coefficients"]), unpack(d["equation_starts"]), int(d["n_variables"]))
+        return cls(unpack_array(d["exponents"]), unpack_array(d["coefficients"]),
+                   unpack_array(d["equation_starts"]), int(d["n_variables"]))
 
 
 def evaluate_numpy(system: CompiledSystem, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

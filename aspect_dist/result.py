@@ -102,6 +102,7 @@ class SolveResult:
         self.start_system = start_system
         self.path_results = sorted(path_results, key=lambda r: r.path_number)
         self.distinct, _ = merge(self.path_results)
+        self.stats: dict = {}   # how the run went (backend, workers, timings); not part of the JSON
 
     # -- solutions -----------------------------------------------------------------------------
     def solutions(self, only_nonsingular: bool = False) -> np.ndarray:

@@ -9,7 +9,7 @@ does not depend on how they were cut.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Sequence
 
 import numpy as np
@@ -19,6 +19,7 @@ from .errors import InvalidInputError
 from .evaluation import CompiledSystem
 from .homotopy import parameter_homotopy, straight_line
 from .path_result import PathResult, ReturnCode
+from .plain import pack_array, unpack_array
 from .polynomial import PolynomialSystem, as_system
 from .refine import classify
 from .result import SolveResult, merge
@@ -101,6 +102,28 @@ class SolvePlan:
             X = start.solutions(path_numbers)
         return homotopy.patches.project(X)
 
+    def to_dict(self) -> dict:
+        """Plain data (see :mod:`.plain`): what a worker needs to rebuild the plan."""
+        def optional(a):
+            return None if a is None else pack_array(a)
+
+        return {"system": self.system.to_dict(), "groups": [list(map(int, g)) for g in self.groups],
+                "start_system": self.start_system, "seed": self.seed,
+                "tracker": asdict(self.tracker), "endgame": asdict(self.endgame),
+                "start_solutions": optional(self.start_solutions),
+                "start_parameters": optional(self.start_parameters),
+                "target_parameters": optional(self.target_parameters)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SolvePlan":
+        def optional(p):
+            return None if p is None else unpack_array(p)
+
+        return cls(CompiledSystem.from_dict(d["system"]), [list(g) for g in d["groups"]], d["start_system"],
+                   int(d["seed"]), TrackerOptions(**d["tracker"]), EndgameOptions(**d["endgame"]),
+                   optional(d["start_solutions"]), optional(d["start_parameters"]),
+                   optional(d["target_parameters"]))
+
     def affine_target(self) -> CompiledSystem:
         """The target system in affine coordinates, parameters fixed at their target values."""
         if self.start_system == "parameter":
@@ -137,24 +160,23 @@ def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOp
                     plan.endgame.infinity_tol)
 
 
-def retrack_suspects(plan: SolvePlan, results: list[PathResult]) -> list[PathResult]:
-    """Re-track failed paths and paths that collided on a regular root, with the conservative preset.
-
-    Colliding paths are re-tracked as a group (all paths of the root) so that the one that jumped
-    is found; a collision that survives is resolved by keeping one path and failing the others.
-    """
-    by_number = {r.path_number: r for r in results}
-    _, duplicates = merge(results)
+def suspect_paths(results: list[PathResult]) -> list[int]:
+    """Paths to re-track with the conservative preset: the failed ones, and every path of a
+    regular root that more than one path reached (one of them jumped; which one is unknown)."""
+    solutions, duplicates = merge(results)
     suspects = set(duplicates) | {r.path_number for r in results if r.return_code is ReturnCode.FAILED}
-    for sol in merge(results)[0]:
+    for sol in solutions:
         if any(p in duplicates for p in sol.paths):
             suspects |= set(sol.paths)
-    if not suspects:
-        return results
-    redo = track_paths(plan, sorted(suspects), PRESETS["conservative"])
-    by_number.update({r.path_number: r for r in redo})
-    merged = list(by_number.values())
-    _, still = merge(merged)
+    return sorted(suspects)
+
+
+def settle(results: list[PathResult], redone: list[PathResult]) -> list[PathResult]:
+    """Replace results by their re-tracked versions; a collision that survives is resolved by
+    keeping one path on the root and failing the others.  Ordered by path number."""
+    by_number = {r.path_number: r for r in results}
+    by_number.update({r.path_number: r for r in redone})
+    _, still = merge(list(by_number.values()))
     for p in still:
         r = by_number[p]
         by_number[p] = replace(r, return_code=ReturnCode.FAILED, solution=np.full_like(r.solution, np.nan))
@@ -232,18 +254,24 @@ def _groups(system: PolynomialSystem, variable_groups) -> list[list[int]]:
 
 
 def solve(system, *, backend: str = "serial", workers: int | None = None, seed: int = 0,
+          scheduler: str | None = None, checkpoint=None,
           start_system: str = "total_degree", variable_groups=None, parameters=None,
           start_solutions=None, start_parameters=None, target_parameters=None,
           tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
-          progress: bool = False) -> SolveResult:
+          progress: bool = False) -> SolveResult | None:
     """Solve a square polynomial system, or move solutions along a parameter homotopy.
 
     Args:
         system: a :class:`PolynomialSystem`, a list of equations (sympy or strings), or the
             path of a PHCpack file.
-        backend: where the paths are tracked (``"serial"``: in this process).
+        backend: where the paths are tracked: ``"serial"`` (this process), ``"processes"``
+            (a local pool), ``"dask"`` (a ``LocalCluster``, or the cluster at ``scheduler``),
+            ``"mpi"`` (under ``mpiexec -n N``; rank 0 schedules).
         workers: number of workers for a parallel backend.
-        seed: seeds every random choice; the same seed gives the same result, bit for bit.
+        seed: seeds every random choice; the same seed gives the same result, bit for bit, on
+            every backend and any number of workers.
+        scheduler: address ``tcp://HOST:PORT`` of a running dask scheduler.
+        checkpoint: a file that records each finished task; a rerun resumes from it.
         start_system: ``"total_degree"`` (Bézout number of paths) or ``"multihomogeneous"``
             (with ``variable_groups``, a partition of the variables by name).
         parameters: values of the system's parameters, for a total-degree or multi-homogeneous solve.
@@ -253,11 +281,13 @@ def solve(system, *, backend: str = "serial", workers: int | None = None, seed: 
         progress: show a progress bar over paths (on a terminal).
 
     Returns:
-        A :class:`SolveResult`.
+        A :class:`SolveResult` (``None`` on the worker ranks of an MPI run).
 
     Raises:
         SystemFormatError: the system is invalid (see :class:`PolynomialSystem`) or not square.
-        InvalidInputError: another argument is invalid.
+        InvalidInputError: another argument is invalid (a backend, a worker count, an
+            unreachable scheduler, a checkpoint that is corrupt or belongs to another solve).
+        SolveError: a task kept failing; what was checkpointed stays in the checkpoint.
     """
     from scheduler import run_solve
 
@@ -265,5 +295,10 @@ def solve(system, *, backend: str = "serial", workers: int | None = None, seed: 
                              parameters=parameters, start_solutions=start_solutions,
                              start_parameters=start_parameters, target_parameters=target_parameters,
                              tracker_options=tracker_options, endgame_options=endgame_options)
-    results = run_solve(plan, backend=backend, workers=workers, progress=progress)
-    return SolveResult(system.variable_names, results, plan.seed, plan.start_system)
+    run = run_solve(plan, backend=backend, workers=workers, scheduler=scheduler, checkpoint=checkpoint,
+                    progress=progress)
+    if run is None:
+        return None
+    result = SolveResult(system.variable_names, run.results, plan.seed, plan.start_system)
+    result.stats = run.stats
+    return result

@@ -1,5 +1,8 @@
 """Turns a solve into path-tracking tasks, runs them on a backend and reduces the results."""
 
-from .solve import BACKENDS, partition, run_solve
+from workers import BACKENDS
 
-__all__ = ["BACKENDS", "partition", "run_solve"]
+from .checkpoint import Checkpoint, CheckpointError
+from .solve import SolveRun, partition, run_solve
+
+__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "SolveRun", "partition", "run_solve"]

@@ -1,43 +1,115 @@
-"""Scheduling a solve: cut the paths into chunks, track them, re-track suspects, order the results.
+"""Scheduling a solve: cut the paths into tasks, run them on a backend, retry, checkpoint, reduce.
 
-The result never depends on how the paths were cut: every path is tracked from its own start
-solution with the same homotopy, and results are ordered by path number.
+The result never depends on the backend or the number of workers: every path is tracked from
+its own start solution with the same homotopy (rebuilt on each worker from the plan), a path's
+arithmetic does not depend on the paths tracked beside it, and results are ordered by path number.
 """
 
 from __future__ import annotations
 
 import sys
+import time
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from aspect_dist.errors import InvalidInputError
-from aspect_dist.solve import SolvePlan, retrack_suspects, track_paths
+from aspect_dist.errors import SolveError
+from aspect_dist.solve import SolvePlan, settle, suspect_paths
+from workers import make_backend
+from workers.tasks import decode_result, encode_plan, encode_task
 
-BACKENDS = ("serial",)
-MAX_CHUNK = 20000   # paths per batch: large enough for the batched tracker, small enough for memory
+from .checkpoint import Checkpoint
+
+MAX_CHUNK = 20000         # paths per task at most (memory)
+MIN_CHUNK = 64            # paths per task at least, where there are that many (batch efficiency)
+CHUNKS_PER_WORKER = 4     # tasks per worker: load balance, retry and checkpoint granularity
+MAX_ATTEMPTS = 3          # a task that fails this many times fails the solve
 
 
-def partition(n_paths: int, n_chunks: int, max_chunk: int = MAX_CHUNK) -> list[np.ndarray]:
-    """Split path numbers ``0..n_paths-1`` into at least ``n_chunks`` contiguous chunks."""
-    count = max(n_chunks, -(-n_paths // max_chunk), 1)
-    return [c for c in np.array_split(np.arange(n_paths), count) if c.size]
+def partition(path_numbers: np.ndarray, n_workers: int) -> list[np.ndarray]:
+    """Split path numbers into contiguous chunks: about ``CHUNKS_PER_WORKER`` per worker, each
+    within ``[MIN_CHUNK, MAX_CHUNK]`` paths where possible."""
+    n = len(path_numbers)
+    if n == 0:
+        return []
+    count = max(1, min(n_workers * CHUNKS_PER_WORKER, n // MIN_CHUNK), -(-n // MAX_CHUNK))
+    return [c for c in np.array_split(np.asarray(path_numbers, dtype=np.int64), count) if c.size]
 
 
-def _progress_bar(total: int, enabled: bool):
+@dataclass
+class SolveRun:
+    """What :func:`run_solve` hands back: the path results and how the run went."""
+
+    results: list
+    stats: dict = field(default_factory=dict)
+
+
+def _progress_bar(total: int, initial: int, enabled: bool):
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="path", disable=not (enabled and sys.stderr.isatty()), leave=False)
+    return tqdm(total=total, initial=initial, unit="path", leave=False,
+                disable=not (enabled and sys.stderr.isatty()))
+
+
+def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_done) -> list:
+    """Run one task per chunk, retrying failed tasks; ``on_done(results)`` for each finished task."""
+    pending = {i: encode_task(digest, chunk, preset) for i, chunk in enumerate(chunks)}
+    failures = {i: 0 for i in pending}
+    results, seconds = [], 0.0
+    while pending:
+        for task_id, outcome in backend.run(dict(pending)):
+            if isinstance(outcome, BaseException):
+                failures[task_id] += 1
+                if failures[task_id] >= MAX_ATTEMPTS:
+                    c = chunks[task_id]
+                    raise SolveError(f"task {task_id} (paths {c[0]}..{c[-1]}) failed {MAX_ATTEMPTS} times; "
+                                     f"last error: {outcome.__class__.__name__}: {outcome}")
+                continue
+            _, task_results, task_seconds = decode_result(outcome)
+            on_done(task_results)
+            results += task_results
+            seconds += task_seconds
+            del pending[task_id]
+    return results, seconds
 
 
 def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None = None,
-              progress: bool = False) -> list:
-    """Track every path of ``plan`` on ``backend``; returns the path results ordered by number."""
-    if backend not in BACKENDS:
-        raise InvalidInputError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
-    if workers is not None and (not isinstance(workers, int) or workers < 1):
-        raise InvalidInputError(f"workers: expected a positive integer, got {workers!r}")
-    results = []
-    with _progress_bar(plan.n_paths, progress) as bar:
-        for chunk in partition(plan.n_paths, 1):
-            results += track_paths(plan, chunk, on_finished=bar.update)
-    return retrack_suspects(plan, results)
+              scheduler: str | None = None, checkpoint=None, progress: bool = False) -> SolveRun | None:
+    """Track every path of ``plan`` on ``backend``; results ordered by path number.
+
+    Returns ``None`` on the processes that served as MPI workers.
+    """
+    started = time.perf_counter()
+    runner = make_backend(backend, workers, scheduler)
+    digest, plan_bytes = encode_plan(plan)
+    n_paths = plan.n_paths
+    store = Checkpoint(checkpoint, digest, n_paths) if checkpoint is not None else None
+    try:
+        with runner:
+            runner.start(plan_bytes)
+            if not runner.is_root:
+                return None
+            ready = time.perf_counter()
+            done = dict(store.results) if store else {}
+            missing = np.array([p for p in range(n_paths) if p not in done], dtype=np.int64)
+            with _progress_bar(n_paths, len(done), progress) as bar:
+                def record(task_results):
+                    if store:
+                        store.add(task_results)
+                    bar.update(len(task_results))
+
+                tracked, seconds = _run_tasks(runner, digest, partition(missing, runner.n_workers),
+                                              "default", record)
+            results = sorted(list(done.values()) + tracked, key=lambda r: r.path_number)
+            suspects = suspect_paths(results)
+            redone, extra = _run_tasks(runner, digest, partition(np.array(suspects), runner.n_workers),
+                                       "conservative", lambda _: None) if suspects else ([], 0.0)
+            results = settle(results, redone)
+    finally:
+        if store:
+            store.close()
+    wall = time.perf_counter() - started
+    stats = {"backend": runner.name, "workers": runner.n_workers, "paths_tracked": len(missing),
+             "paths_resumed": len(done), "paths_retracked": len(suspects),
+             "tracking_seconds": seconds + extra, "startup_seconds": ready - started, "wall_seconds": wall}
+    return SolveRun(results, stats)

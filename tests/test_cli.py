@@ -61,7 +61,7 @@ def test_bad_input_gives_one_error_line_and_exit_2(tmp_path, capsys, text, messa
     (["solve", "cyclic5", "--backend", "cuda"], "invalid choice"),
     (["solve", "cyclic5", "--workers", "0"], "positive integer"),
     (["solve", "cyclic5", "--seed", "-4"], "non-negative"),
-    (["solve", "cyclic5", "--scheduler", "tcp://127.0.0.1:1"], "dask"),
+    (["solve", "cyclic5", "--scheduler", "tcp://127.0.0.1:1"], "only the dask backend"),
 ])
 def test_bad_options(capsys, argv, message):
     try:

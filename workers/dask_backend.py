@@ -1,0 +1,71 @@
+"""dask ``distributed``: a ``LocalCluster`` we start and close, or an existing scheduler."""
+
+from __future__ import annotations
+
+import logging
+
+from aspect_dist.errors import InvalidInputError
+
+from .base import Backend
+from .tasks import run_task
+
+CONNECT_TIMEOUT = "10s"
+
+
+class DaskBackend(Backend):
+    """Tasks run on dask workers; the plan is scattered to every worker once.
+
+    Args:
+        n_workers: workers of the ``LocalCluster`` started when no ``address`` is given.
+        address: ``tcp://HOST:PORT`` of a running ``dask scheduler``.
+
+    A worker lost in the middle of a task is handled by dask itself (the task is rescheduled
+    on another worker); a task that still fails is reported to the scheduler, which retries it.
+    """
+
+    name = "dask"
+
+    def __init__(self, n_workers: int | None = None, address: str | None = None):
+        self.address = address
+        self.n_workers = n_workers or 2
+        self._cluster = None
+        self._client = None
+        self._plan = None
+
+    def start(self, plan_bytes: bytes) -> None:
+        from distributed import Client, LocalCluster
+
+        if self.address is None:
+            self._cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True,
+                                         dashboard_address=None, silence_logs=logging.ERROR)
+            self._client = Client(self._cluster)
+        else:
+            try:
+                self._client = Client(self.address, timeout=CONNECT_TIMEOUT)
+            except (OSError, TimeoutError, ValueError, TypeError) as exc:
+                raise InvalidInputError(f"scheduler: cannot connect to {self.address!r} ({exc})") from None
+            workers = self._client.scheduler_info()["workers"]
+            if not workers:
+                self.close()
+                raise InvalidInputError(f"scheduler: {self.address!r} has no workers")
+            self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
+        self._plan = self._client.scatter(plan_bytes, broadcast=True)
+
+    def run(self, tasks):
+        from distributed import as_completed
+
+        futures = {self._client.submit(run_task, task, self._plan, pure=False): task_id
+                   for task_id, task in tasks.items()}
+        for future in as_completed(futures):
+            try:
+                yield futures[future], future.result()
+            except Exception as exc:
+                yield futures[future], exc
+
+    def close(self) -> None:
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None

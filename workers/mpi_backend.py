@@ -1,0 +1,52 @@
+"""MPI through ``mpi4py.futures``: ``mpiexec -n N python -m aspect_dist ... --backend mpi``.
+
+Every rank runs the same command; rank 0 schedules and the other ``N - 1`` ranks track paths
+(``MPICommExecutor``).  The plan reaches each worker rank once, through the pool's initializer.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import as_completed
+
+from aspect_dist.errors import InvalidInputError
+
+from .base import Backend
+from .tasks import install_plan, run_task
+
+
+class MPIBackend(Backend):
+    name = "mpi"
+
+    def __init__(self, n_workers: int | None = None):
+        self._requested = n_workers
+        self._context = None
+        self._executor = None
+
+    def start(self, plan_bytes: bytes) -> None:
+        from mpi4py import MPI
+        from mpi4py.futures import MPICommExecutor
+
+        comm = MPI.COMM_WORLD
+        if comm.Get_size() < 2:
+            raise InvalidInputError("backend: mpi runs under `mpiexec -n N` with N >= 2 "
+                                    "(rank 0 schedules, ranks 1..N-1 track paths)")
+        self.n_workers = comm.Get_size() - 1
+        if self._requested is not None and self._requested != self.n_workers:
+            raise InvalidInputError(f"workers: mpiexec started {self.n_workers} worker ranks, "
+                                    f"not {self._requested}")
+        self._context = MPICommExecutor(comm, root=0, initializer=install_plan, initargs=(plan_bytes,))
+        self._executor = self._context.__enter__()    # worker ranks serve tasks inside, then return
+        self.is_root = self._executor is not None
+
+    def run(self, tasks):
+        futures = {self._executor.submit(run_task, task): task_id for task_id, task in tasks.items()}
+        for future in as_completed(futures):
+            try:
+                yield futures[future], future.result()
+            except Exception as exc:
+                yield futures[future], exc
+
+    def close(self) -> None:
+        if self._context is not None:
+            self._context.__exit__(None, None, None)
+            self._context = None
