@@ -21,7 +21,7 @@ from workers.tasks import decode_result, encode_plan, encode_task
 from .checkpoint import Checkpoint
 
 MAX_CHUNK = 20000         # paths per task at most (memory)
-MIN_CHUNK = 64            # paths per task at least, where there are that many (batch efficiency)
+MIN_CHUNK = 16            # paths per task at least, where there are that many (batch efficiency)
 CHUNKS_PER_WORKER = 4     # tasks per worker: load balance, retry and checkpoint granularity
 MAX_ATTEMPTS = 3          # a task that fails this many times fails the solve
 

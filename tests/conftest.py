@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import re
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -45,3 +52,51 @@ def random_bilinear_system(seed: int) -> list[str]:
     rng = np.random.default_rng(seed)
     monomials = ["x1*y1", "x1*y2", "x2*y1", "x2*y2", "x1", "x2", "y1", "y2", "1"]
     return [" + ".join(f"({c:.6f})*{m}" for c, m in zip(rng.normal(size=9), monomials)) for _ in range(4)]
+
+
+def tool(name: str) -> str:
+    """An executable installed beside this Python (the venv's ``mpiexec``), else on the PATH."""
+    beside = Path(sys.executable).parent / name
+    return str(beside) if beside.exists() else (shutil.which(name) or name)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def stop(processes) -> None:
+    """Stop processes by their ids: SIGTERM, then SIGKILL for any still running after 20 s."""
+    for p in processes:
+        if p.poll() is None:
+            os.kill(p.pid, signal.SIGTERM)
+    deadline = time.monotonic() + 20
+    for p in processes:
+        try:
+            p.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            os.kill(p.pid, signal.SIGKILL)
+            p.wait()
+
+
+@pytest.fixture(scope="module")
+def dask_cluster():
+    """``dask scheduler`` and two ``dask worker`` processes on 127.0.0.1; yields
+    ``(address, scheduler process, worker processes)`` and stops them by process id."""
+    from distributed import Client
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
+                                  "--port", str(port), "--no-dashboard"], **quiet)
+    workers = [subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
+                                 "--nthreads", "1", "--no-dashboard", "--name", f"worker-{i}"], **quiet)
+               for i in range(2)]
+    try:
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address, scheduler, workers
+    finally:
+        stop(workers + [scheduler])

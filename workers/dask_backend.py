@@ -9,7 +9,7 @@ from aspect_dist.errors import InvalidInputError
 from .base import Backend
 from .tasks import run_task
 
-CONNECT_TIMEOUT = "10s"
+CONNECT_TIMEOUT = "5s"
 
 
 class DaskBackend(Backend):
@@ -38,10 +38,10 @@ class DaskBackend(Backend):
         if self.address is None:
             self._cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True,
                                          dashboard_address=None, silence_logs=logging.ERROR)
-            self._client = Client(self._cluster)
+            self._client = Client(self._cluster, set_as_default=False)
         else:
             try:
-                self._client = Client(self.address, timeout=CONNECT_TIMEOUT)
+                self._client = Client(self.address, timeout=CONNECT_TIMEOUT, set_as_default=False)
             except (OSError, TimeoutError, ValueError, TypeError) as exc:
                 raise InvalidInputError(f"scheduler: cannot connect to {self.address!r} ({exc})") from None
             workers = self._client.scheduler_info()["workers"]
@@ -56,7 +56,7 @@ class DaskBackend(Backend):
 
         futures = {self._client.submit(run_task, task, self._plan, pure=False): task_id
                    for task_id, task in tasks.items()}
-        for future in as_completed(futures):
+        for future in as_completed(futures, loop=self._client.loop):
             try:
                 yield futures[future], future.result()
             except Exception as exc:

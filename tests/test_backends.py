@@ -1,0 +1,79 @@
+"""The same solve on every backend gives the same JSON, byte for byte."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import aspect_dist as ad
+from aspect_dist.cli import main
+from conftest import random_dense_system, tool
+
+SYSTEMS = ["cyclic5", "katsura5", "dense"]
+
+
+@pytest.fixture(scope="module")
+def system_files(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("systems")
+    files = {}
+    for name in ("cyclic5", "katsura5"):
+        files[name] = folder / f"{name}.phc"
+        files[name].write_text(ad.write_phc(ad.example_system(name)))
+    eqs, xs = random_dense_system(3, 3, seed=5)
+    files["dense"] = folder / "dense.phc"
+    files["dense"].write_text(ad.write_phc(ad.PolynomialSystem(eqs, variables=xs)))
+    return files
+
+
+def _solve_in_process(capsys, path, out, *options):
+    assert main(["solve", str(path), "--json", str(out), *options]) == 0
+    capsys.readouterr()
+    return out.read_text()
+
+
+def _solve_under_mpiexec(path, out):
+    cmd = [tool("mpiexec"), "-n", "3", sys.executable, "-m", "aspect_dist", "solve", str(path),
+           "--backend", "mpi", "--json", str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.count("paths in") == 1          # only rank 0 reports
+    return out.read_text()
+
+
+@pytest.fixture(params=["serial", "processes", "dask", "mpi"])
+def backend_solve(request, capsys):
+    """``solve(path, out) -> JSON text`` on one backend, with 2 workers where it has workers."""
+    name = request.param
+    if name == "mpi":
+        return name, _solve_under_mpiexec
+    options = ["--backend", name] + ([] if name == "serial" else ["--workers", "2"])
+    return name, lambda path, out: _solve_in_process(capsys, path, out, *options)
+
+
+@pytest.fixture(scope="module")
+def serial_reference(system_files, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("reference")
+    docs = {}
+    for name, path in system_files.items():
+        ad.solve(ad.read_phc(path))                    # warm up
+        out = folder / f"{name}.json"
+        assert main(["solve", str(path), "--json", str(out)]) == 0
+        docs[name] = out.read_text()
+    return docs
+
+
+@pytest.mark.parametrize("system", SYSTEMS)
+def test_identical_json_on_every_backend(backend_solve, system, system_files, serial_reference, tmp_path):
+    name, solve = backend_solve
+    text = solve(system_files[system], tmp_path / f"{system}-{name}.json")
+    assert text == serial_reference[system]
+    summary = json.loads(text)["summary"]
+    assert summary["failed"] == 0 and summary["nonsingular"] == {"cyclic5": 70, "katsura5": 32, "dense": 27}[system]
+
+
+def test_library_call_reports_the_run(capsys):
+    r = ad.solve(ad.example_system("noon3"), backend="processes", workers=2)
+    assert r.n_nonsingular == 21
+    assert r.stats["backend"] == "processes" and r.stats["workers"] == 2
+    assert r.stats["paths_tracked"] == 27 and r.stats["paths_resumed"] == 0
