@@ -62,6 +62,9 @@ def test_bad_input_gives_one_error_line_and_exit_2(tmp_path, capsys, text, messa
     (["solve", "cyclic5", "--workers", "0"], "positive integer"),
     (["solve", "cyclic5", "--seed", "-4"], "non-negative"),
     (["solve", "cyclic5", "--scheduler", "tcp://127.0.0.1:1"], "only the dask backend"),
+    (["solve", "cyclic5", "--backend", "dask", "--scheduler", "tcp://127.0.0.1:9"], "cannot connect"),
+    (["solve", "cyclic5", "--backend", "dask", "--scheduler", "127.0.0.1"], "tcp://HOST:PORT"),
+    (["solve", "cyclic5", "--backend", "mpi"], "mpiexec"),
 ])
 def test_bad_options(capsys, argv, message):
     try:

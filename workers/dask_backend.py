@@ -6,14 +6,27 @@ import logging
 
 from aspect_dist.errors import InvalidInputError
 
+from distributed.diagnostics.plugin import WorkerPlugin
+
 from .base import Backend
-from .tasks import run_task
+from .tasks import install_plan, run_task
 
 CONNECT_TIMEOUT = "5s"
+PLUGIN = "aspect-dist-plan"
+
+
+class PlanPlugin(WorkerPlugin):
+    """Installs a plan on a dask worker when the worker starts (or when the plugin is registered)."""
+
+    def __init__(self, plan_bytes: bytes):
+        self.plan_bytes = plan_bytes
+
+    def setup(self, worker) -> None:
+        install_plan(self.plan_bytes)
 
 
 class DaskBackend(Backend):
-    """Tasks run on dask workers; the plan is scattered to every worker once.
+    """Tasks run on dask workers; a worker plugin gives every worker the plan once.
 
     Args:
         n_workers: workers of the ``LocalCluster`` started when no ``address`` is given.
@@ -30,14 +43,16 @@ class DaskBackend(Backend):
         self.n_workers = n_workers or 2
         self._cluster = None
         self._client = None
-        self._plan = None
 
     def start(self, plan_bytes: bytes) -> None:
+        import dask
         from distributed import Client, LocalCluster
 
         if self.address is None:
-            self._cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True,
-                                         dashboard_address=None, silence_logs=logging.ERROR)
+            # the workers' statistical profiler samples the tracking thread every 10 ms: not here
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                self._cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True,
+                                             dashboard_address=None, silence_logs=logging.ERROR)
             self._client = Client(self._cluster, set_as_default=False)
         else:
             try:
@@ -49,12 +64,14 @@ class DaskBackend(Backend):
                 self.close()
                 raise InvalidInputError(f"scheduler: {self.address!r} has no workers")
             self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
-        self._plan = self._client.scatter(plan_bytes, broadcast=True)
+        # a worker plugin: every worker, and any worker that joins later (a restarted one),
+        # receives the plan once and builds it before running tasks
+        self._client.register_plugin(PlanPlugin(plan_bytes), name=PLUGIN)
 
     def run(self, tasks):
         from distributed import as_completed
 
-        futures = {self._client.submit(run_task, task, self._plan, pure=False): task_id
+        futures = {self._client.submit(run_task, task, pure=False): task_id
                    for task_id, task in tasks.items()}
         for future in as_completed(futures, loop=self._client.loop):
             try:
@@ -64,6 +81,11 @@ class DaskBackend(Backend):
 
     def close(self) -> None:
         if self._client is not None:
+            if self._cluster is None and self._client.status == "running":
+                try:                  # leave a shared cluster as we found it
+                    self._client.unregister_worker_plugin(PLUGIN)
+                except (ValueError, KeyError, OSError):
+                    pass
             self._client.close()
             self._client = None
         if self._cluster is not None:

@@ -30,11 +30,16 @@ def encode_plan(plan: SolvePlan) -> tuple[str, bytes]:
 
 
 def install_plan(plan_bytes: bytes) -> str:
-    """Decode and build a plan in this process unless it is already there; returns its digest."""
+    """Decode and build a plan in this process unless it is already there; returns its digest.
+
+    Tracking one path right away loads every compiled kernel the tasks will use, so that this
+    cost falls on starting the worker rather than on its first task.
+    """
     digest = hashlib.sha256(plan_bytes).hexdigest()
     if digest not in _PLANS:
         plan = SolvePlan.from_dict(msgpack.unpackb(plan_bytes))
-        plan.build()
+        if plan.n_paths:
+            track_paths(plan, [0])
         _PLANS[digest] = plan
     return digest
 

@@ -1,0 +1,93 @@
+"""Speed-up and scheduling overhead of the parallel backends on 1 and 2 workers, same run.
+
+    python benchmarks/bench_distributed.py [cyclic7] [--workers 1 2]
+
+Each configuration runs in a fresh process (MPI ones under ``mpiexec -n W+1``), after one
+warm-up solve in that process so that no row pays for compiling the kernels; the fastest of
+``--repeat`` runs is shown.  Columns:
+
+* ``start`` — bringing the backend up (pool, ``LocalCluster``, MPI executor) and shipping the plan;
+* ``run`` — from then to the merged result: what the speed-up is computed on;
+* ``tracking`` — seconds the workers spent inside path-tracking tasks, summed;
+* ``overhead`` — ``run - tracking / workers``: time not spent tracking, per worker.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+def measure(backend: str, workers: int, name: str) -> dict | None:
+    """Run in the measured process: warm up, solve, return the run's statistics."""
+    import aspect_dist as ad
+
+    system = ad.example_system(name)
+    ad.solve(ad.example_system("noon3"))
+    result = ad.solve(system, backend=backend, workers=None if backend == "mpi" else workers)
+    if result is None:           # an MPI worker rank
+        return None
+    st = dict(result.stats)
+    st["roots"] = result.n_nonsingular + result.n_singular
+    return st
+
+
+def best(backend: str, workers: int, name: str, repeat: int) -> dict:
+    """The fastest of ``repeat`` runs (this machine's timings vary by tens of percent)."""
+    runs = [launch(backend, workers, name) for _ in range(repeat)]
+    return min(runs, key=lambda st: st["wall_seconds"] - st["startup_seconds"])
+
+
+def launch(backend: str, workers: int, name: str) -> dict:
+    here = Path(__file__).resolve()
+    cmd = [sys.executable, str(here), name, "--measure", backend, str(workers)]
+    if backend == "mpi":
+        mpiexec = Path(sys.executable).parent / "mpiexec"
+        cmd = [str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec"), "-n", str(workers + 1)] + cmd
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **ONE_THREAD))
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed:\n{proc.stderr}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("system", nargs="?", default="cyclic7")
+    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--backends", nargs="+", default=["processes", "dask", "mpi"])
+    parser.add_argument("--repeat", type=int, default=2, help="runs per configuration; the fastest counts")
+    parser.add_argument("--measure", nargs=2, metavar=("BACKEND", "WORKERS"), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.measure:
+        stats = measure(args.measure[0], int(args.measure[1]), args.system)
+        if stats is not None:
+            print(json.dumps(stats))
+        return
+
+    serial = best("serial", 1, args.system, args.repeat)
+    print(f"{args.system}: serial reference {serial['wall_seconds'] - serial['startup_seconds']:.2f} s, "
+          f"{serial['roots']} roots")
+    print(f"{'backend':10} {'workers':>7} {'start s':>8} {'run s':>7} {'tracking s':>10} {'overhead s':>10} "
+          f"{'overhead %':>10} {'speed-up':>8} {'roots':>6}")
+    for backend in args.backends:
+        base = None
+        for w in args.workers:
+            st = best(backend, w, args.system, args.repeat)
+            run = st["wall_seconds"] - st["startup_seconds"]
+            overhead = run - st["tracking_seconds"] / st["workers"]
+            base = run if base is None else base
+            one = base if args.workers[0] == 1 else float("nan")
+            print(f"{backend:10} {st['workers']:7d} {st['startup_seconds']:8.2f} {run:7.2f} "
+                  f"{st['tracking_seconds']:10.2f} {overhead:10.2f} {100 * overhead / one:9.1f}% "
+                  f"{base / run:8.2f} {st['roots']:6d}")
+
+
+if __name__ == "__main__":
+    main()
