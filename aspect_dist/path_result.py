@@ -7,8 +7,6 @@ from enum import Enum
 
 import numpy as np
 
-from .plain import pack_array, unpack_array
-
 
 class ReturnCode(str, Enum):
     """How a path ended."""
@@ -58,17 +56,6 @@ class PathResult:
     @property
     def is_success(self) -> bool:
         return self.return_code.is_success
-
-    def to_dict(self) -> dict:
-        """Plain data (see :mod:`.plain`); :meth:`from_dict` restores it bit for bit."""
-        return {"path": self.path_number, "code": self.return_code.value, "x": pack_array(self.solution),
-                "residual": self.residual, "condition": self.condition, "winding": self.winding_number,
-                "steps": self.steps, "multiplicity": self.multiplicity}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "PathResult":
-        return cls(int(d["path"]), ReturnCode(d["code"]), unpack_array(d["x"]), float(d["residual"]),
-                   float(d["condition"]), int(d["winding"]), int(d["steps"]), int(d["multiplicity"]))
 
     @property
     def is_real(self) -> bool:

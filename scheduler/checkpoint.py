@@ -20,6 +20,7 @@ import msgpack
 
 from aspect_dist.errors import InvalidInputError
 from aspect_dist.path_result import PathResult
+from workers.tasks import unpack_results
 
 MAGIC = b"aspect-dist checkpoint 1\n"
 FRAME = struct.Struct(">II")
@@ -88,8 +89,7 @@ class Checkpoint:
             raise CheckpointError(f"checkpoint: {self.path} was written for a different system, seed or "
                                   "options; use another file or remove it")
         for record, valid_end in records:
-            for r in record["results"]:
-                result = PathResult.from_dict(r)
+            for result in unpack_results(record["results"]):
                 self.results[result.path_number] = result
         self._open(valid_end)
 
@@ -112,9 +112,10 @@ class Checkpoint:
         self._file.flush()
         os.fsync(self._file.fileno())
 
-    def add(self, results: list[PathResult]) -> None:
-        """Record the results of one finished task (durably, before returning)."""
-        self._append({"results": [r.to_dict() for r in results]})
+    def add(self, packed: dict, results: list[PathResult]) -> None:
+        """Record the results of one finished task (durably, before returning); ``packed`` is
+        their :func:`workers.tasks.pack_results` form, as the task returned it."""
+        self._append({"results": packed})
         for r in results:
             self.results[r.path_number] = r
 

@@ -52,7 +52,8 @@ def _progress_bar(total: int, initial: int, enabled: bool):
 
 
 def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_done) -> list:
-    """Run one task per chunk, retrying failed tasks; ``on_done(results)`` for each finished task."""
+    """Run one task per chunk, retrying failed tasks; ``on_done(packed, results)`` for each
+    finished task."""
     pending = {i: encode_task(digest, chunk, preset) for i, chunk in enumerate(chunks)}
     failures = {i: 0 for i in pending}
     results, seconds = [], 0.0
@@ -65,8 +66,8 @@ def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_d
                     raise SolveError(f"task {task_id} (paths {c[0]}..{c[-1]}) failed {MAX_ATTEMPTS} times; "
                                      f"last error: {outcome.__class__.__name__}: {outcome}")
                 continue
-            _, task_results, task_seconds = decode_result(outcome)
-            on_done(task_results)
+            packed, task_results, task_seconds = decode_result(outcome)
+            on_done(packed, task_results)
             results += task_results
             seconds += task_seconds
             del pending[task_id]
@@ -93,9 +94,9 @@ def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None =
             done = dict(store.results) if store else {}
             missing = np.array([p for p in range(n_paths) if p not in done], dtype=np.int64)
             with _progress_bar(n_paths, len(done), progress) as bar:
-                def record(task_results):
+                def record(packed, task_results):
                     if store:
-                        store.add(task_results)
+                        store.add(packed, task_results)
                     bar.update(len(task_results))
 
                 tracked, seconds = _run_tasks(runner, digest, partition(missing, runner.n_workers),
@@ -103,7 +104,7 @@ def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None =
             results = sorted(list(done.values()) + tracked, key=lambda r: r.path_number)
             suspects = suspect_paths(results)
             redone, extra = _run_tasks(runner, digest, partition(np.array(suspects), runner.n_workers),
-                                       "conservative", lambda _: None) if suspects else ([], 0.0)
+                                       "conservative", lambda *_: None) if suspects else ([], 0.0)
             results = settle(results, redone)
     finally:
         if store:

@@ -14,11 +14,6 @@ from .base import Backend
 from .tasks import install_plan, run_task
 
 
-# How long the scheduling rank sleeps between polls for finished tasks (mpi4py's default, 1 ms,
-# has it compete for a core with the tracking ranks; tasks take seconds, so 10 ms costs nothing).
-POLL_SECONDS = 0.01
-
-
 class MPIBackend(Backend):
     name = "mpi"
 
@@ -39,8 +34,7 @@ class MPIBackend(Backend):
         if self._requested is not None and self._requested != self.n_workers:
             raise InvalidInputError(f"workers: mpiexec started {self.n_workers} worker ranks, "
                                     f"not {self._requested}")
-        self._context = MPICommExecutor(comm, root=0, initializer=install_plan, initargs=(plan_bytes,),
-                                        backoff=POLL_SECONDS)
+        self._context = MPICommExecutor(comm, root=0, initializer=install_plan, initargs=(plan_bytes,))
         self._executor = self._context.__enter__()    # worker ranks serve tasks inside, then return
         self.is_root = self._executor is not None
         if self.is_root:

@@ -15,7 +15,7 @@ import time
 import msgpack
 import numpy as np
 
-from aspect_dist.path_result import PathResult
+from aspect_dist.path_result import PathResult, ReturnCode
 from aspect_dist.plain import pack_array, unpack_array
 from aspect_dist.solve import SolvePlan, track_paths
 from aspect_dist.tracker import PRESETS
@@ -61,11 +61,35 @@ def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
     started = time.perf_counter()
     options = None if spec["preset"] == "default" else PRESETS[spec["preset"]]
     results = track_paths(plan, paths, options)
-    return msgpack.packb({"paths": pack_array(paths), "results": [r.to_dict() for r in results],
-                          "seconds": time.perf_counter() - started, "worker": os.getpid()})
+    return msgpack.packb({"results": pack_results(results), "seconds": time.perf_counter() - started,
+                          "worker": os.getpid()})
 
 
-def decode_result(data: bytes) -> tuple[np.ndarray, list[PathResult], float]:
-    """``(path numbers, path results, seconds spent tracking)`` of a finished task."""
+def pack_results(results: list[PathResult]) -> dict:
+    """Path results as columns of packed arrays (compact; floats exact)."""
+    def column(values, dtype):
+        return pack_array(np.array(values, dtype=dtype))
+
+    return {"path": column([r.path_number for r in results], np.int64),
+            "code": [r.return_code.value for r in results],
+            "x": pack_array(np.array([r.solution for r in results], dtype=np.complex128)),
+            "residual": column([r.residual for r in results], np.float64),
+            "condition": column([r.condition for r in results], np.float64),
+            "winding": column([r.winding_number for r in results], np.int64),
+            "steps": column([r.steps for r in results], np.int64),
+            "multiplicity": column([r.multiplicity for r in results], np.int64)}
+
+
+def unpack_results(d: dict) -> list[PathResult]:
+    """The inverse of :func:`pack_results`."""
+    cols = {k: unpack_array(v) for k, v in d.items() if k != "code"}
+    return [PathResult(int(cols["path"][i]), ReturnCode(code), cols["x"][i], float(cols["residual"][i]),
+                       float(cols["condition"][i]), int(cols["winding"][i]), int(cols["steps"][i]),
+                       int(cols["multiplicity"][i]))
+            for i, code in enumerate(d["code"])]
+
+
+def decode_result(data: bytes) -> tuple[dict, list[PathResult], float]:
+    """``(packed results, path results, seconds spent tracking)`` of a finished task."""
     d = msgpack.unpackb(data)
-    return unpack_array(d["paths"]), [PathResult.from_dict(r) for r in d["results"]], float(d["seconds"])
+    return d["results"], unpack_results(d["results"]), float(d["seconds"])
