@@ -116,13 +116,14 @@ def row_scaled_condition(homotopy, X) -> np.ndarray:
     return condition_numbers(HX / np.maximum(np.abs(HX).max(axis=2, keepdims=True), 1e-300))
 
 
-def _cauchy_loops(homotopy, X, radius, opts: EndgameOptions, topts: TrackerOptions):
-    """Loop around ``t = 1`` at ``radius`` until each path closes; returns estimate, winding, steps."""
+def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOptions):
+    """Loop around ``t = 1`` at ``radius`` from ``X`` (tangents ``V``) until each path closes;
+    returns the estimates, the winding numbers (-1: did not close) and the steps taken."""
     B = X.shape[0]
     M = opts.samples_per_loop
     start = X.copy()
     total = X.copy()
-    current = X.copy()
+    current, tangent = X.copy(), V.copy()
     winding = np.zeros(B, dtype=np.int64)
     steps = np.zeros(B, dtype=np.int64)
     active = np.arange(B)
@@ -132,9 +133,9 @@ def _cauchy_loops(homotopy, X, radius, opts: EndgameOptions, topts: TrackerOptio
             idx = active
             seg = ArcSegment(np.full(idx.size, radius), np.full(idx.size, (j + (loop - 1) * M) * dtheta),
                              np.full(idx.size, dtheta))
-            st = track(homotopy, current[idx], seg, topts)
+            st = track(homotopy, current[idx], seg, topts, tangent[idx])
             steps[idx] += st.steps
-            current[idx] = st.X
+            current[idx], tangent[idx] = st.X, st.dXdt
             ok = st.status == TrackStatus.DONE
             winding[idx[~ok]] = -1
             active = idx[ok]
@@ -153,9 +154,8 @@ def _cauchy_loops(homotopy, X, radius, opts: EndgameOptions, topts: TrackerOptio
     return estimate, winding, steps
 
 
-def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions,
-            on_finished=None) -> EndgameResult:
-    """Finish paths given at ``t = 1 - opts.start_radius`` (rows of ``X``)."""
+def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts: TrackerOptions) -> EndgameResult:
+    """Finish paths given at ``t = 1 - opts.start_radius`` (rows of ``X``, tangents ``V``)."""
     B = X.shape[0]
     topts = replace(topts, initial_step=LOCAL_INITIAL_STEP, max_step=LOCAL_MAX_STEP)
     # below stall_radius a stalling path is expected (singular endpoint): let it stall cheaply
@@ -168,7 +168,7 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
     steps = np.zeros(B, dtype=np.int64)
     s0 = opts.start_radius
     direct = track(homotopy, X, LineSegment(np.full(B, 1 - s0), np.ones(B)),
-                   replace(topts, max_steps=opts.direct_max_steps))
+                   replace(topts, max_steps=opts.direct_max_steps), V)
     steps += direct.steps
     done = np.flatnonzero(direct.status == TrackStatus.DONE)
     if done.size:
@@ -176,11 +176,9 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         out[regular] = direct.X[regular]
         status[regular] = EndStatus.REGULAR
         winding[regular] = 1
-    if on_finished is not None:
-        on_finished(int((status == EndStatus.REGULAR).sum()))
 
     pending = np.flatnonzero(status != EndStatus.REGULAR)
-    current = X[pending].copy()
+    current, tangent = X[pending], V[pending]
     radius = s0
     rho_prev = homogeneous_ratio(current, homotopy.columns)
     nu_prev = np.full(pending.size, np.nan)
@@ -189,11 +187,11 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         new_radius = radius * opts.ratio
         st = track(homotopy, current, LineSegment(np.full(pending.size, 1 - radius),
                                                   np.full(pending.size, 1 - new_radius)),
-                   quick_descent if radius <= opts.stall_radius else descent)
+                   quick_descent if radius <= opts.stall_radius else descent, tangent)
         steps[pending] += st.steps
         radius = new_radius
         alive = st.status == TrackStatus.DONE
-        current = st.X
+        current, tangent = st.X, st.dXdt
         rho = homogeneous_ratio(current, homotopy.columns)
         with np.errstate(divide="ignore", invalid="ignore"):
             nu = np.log(rho / rho_prev) / np.log(opts.ratio)
@@ -206,7 +204,7 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         # Cauchy loops only where the valuation says the endpoint is finite
         looping = np.flatnonzero(alive & (np.abs(nu) < opts.loop_valuation)
                                  & (np.abs(nu_prev) < opts.loop_valuation))
-        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], radius, opts, quick)
+        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], tangent[looping], radius, opts, quick)
         steps[pending[looping]] += loop_steps
         estimates = np.full_like(current, np.nan)
         estimates[looping] = estimate
@@ -222,15 +220,11 @@ def endgame(homotopy, X: np.ndarray, opts: EndgameOptions, topts: TrackerOptions
         out[pending[lost]] = current[lost]
         keep = alive & ~infinite
         keep[converged] = False
-        if on_finished is not None:
-            on_finished(int(pending.size - keep.sum()))
         previous = estimates[keep]
         rho_prev, nu_prev = rho[keep], nu[keep]
-        pending, current = pending[keep], current[keep]
+        pending, current, tangent = pending[keep], current[keep], tangent[keep]
     # out of radii: a path still diverging is at infinity, any other has failed
     last_diverging = pending[nu_prev > opts.valuation_min]
     status[last_diverging] = EndStatus.INFINITE
     out[last_diverging] = current[nu_prev > opts.valuation_min]
-    if on_finished is not None and pending.size:
-        on_finished(int(pending.size))
     return EndgameResult(out, status, winding, steps)

@@ -132,8 +132,7 @@ class SolvePlan:
         return self.system
 
 
-def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOptions | None = None,
-                on_finished=None) -> list[PathResult]:
+def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOptions | None = None) -> list[PathResult]:
     """Track the given paths of ``plan`` from ``t = 0`` to their endpoints, as one batch.
 
     The main segment runs to ``t = 1 - r`` (``r`` the endgame radius); :func:`.endgame.endgame`
@@ -147,13 +146,11 @@ def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOp
     t_end = 1.0 - plan.endgame.start_radius
     main = track(homotopy, X0, LineSegment(np.zeros(B), np.full(B, t_end)), topts)
     arrived = np.flatnonzero(main.status == TrackStatus.DONE)
-    if on_finished is not None and B - arrived.size:
-        on_finished(B - arrived.size)
     X = np.full_like(main.X, np.nan)
     status = np.full(B, 3, dtype=np.int8)   # EndStatus.FAILED unless the endgame says otherwise
     winding = np.zeros(B, dtype=np.int64)
     if arrived.size:
-        end = endgame(homotopy, main.X[arrived], plan.endgame, topts, on_finished)
+        end = endgame(homotopy, main.X[arrived], main.dXdt[arrived], plan.endgame, topts)
         X[arrived], status[arrived], winding[arrived] = end.X, end.status, end.winding
         main.steps[arrived] += end.steps
     return classify(plan.affine_target(), homotopy.columns, numbers, X, status, winding, main.steps,

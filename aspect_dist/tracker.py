@@ -198,16 +198,12 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
                     taus[l], hs[l], steps[l], rejected[l] = taus[L], hs[L], steps[L], rejected[L]
 
 
-SLICE = 32 * LANES   # paths per kernel call: progress is reported between calls
-
-
 def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["default"],
-          dXdt: np.ndarray | None = None, on_finished=None) -> TrackState:
+          dXdt: np.ndarray | None = None) -> TrackState:
     """Track every row of ``X0 (B, N)`` from ``τ = 0`` to ``τ = 1`` along ``segment``.
 
     Args:
         dXdt: the tangents at ``X0`` if already known (saves one Jacobian per path).
-        on_finished: called with the number of paths that finished, between slices of paths.
     """
     B = X0.shape[0]
     X = np.array(X0, dtype=np.complex128)
@@ -217,14 +213,9 @@ def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["
     steps = np.zeros(B, dtype=np.int64)
     rejected = np.zeros(B, dtype=np.int64)
     o = options
-    args = homotopy.kernel_arguments
-    for a in range(0, B, SLICE):
-        b = min(a + SLICE, B)
-        _track_kernel(X[a:b], V[a:b], dXdt is not None, segment.kind, segment.params[a:b], o.initial_step,
-                      o.max_step, o.min_step, o.max_steps, o.corrector_tol, o.max_corrector_iterations,
-                      o.predictor_target, *args, tau[a:b], status[a:b], steps[a:b], rejected[a:b])
-        if on_finished is not None:
-            on_finished(b - a)
+    _track_kernel(X, V, dXdt is not None, segment.kind, segment.params, o.initial_step, o.max_step,
+                  o.min_step, o.max_steps, o.corrector_tol, o.max_corrector_iterations, o.predictor_target,
+                  *homotopy.kernel_arguments, tau, status, steps, rejected)
     return TrackState(X, V, tau, status, steps, rejected)
 
 
