@@ -8,6 +8,7 @@ warm-up solve in that process so that no row pays for compiling the kernels; the
 
 * ``start`` — bringing the backend up (pool, ``LocalCluster``, MPI executor) and shipping the plan;
 * ``run`` — from then to the merged result: what the speed-up is computed on;
+* ``stop`` — shutting the backend down (closing a ``LocalCluster`` we started);
 * ``tracking`` — seconds the workers spent inside path-tracking tasks, summed;
 * ``overhead`` — ``run - tracking / workers``: time not spent tracking, per worker.
 """
@@ -42,7 +43,7 @@ def measure(backend: str, workers: int, name: str) -> dict | None:
 def best(backend: str, workers: int, name: str, repeat: int) -> dict:
     """The fastest of ``repeat`` runs (this machine's timings vary by tens of percent)."""
     runs = [launch(backend, workers, name) for _ in range(repeat)]
-    return min(runs, key=lambda st: st["wall_seconds"] - st["startup_seconds"])
+    return min(runs, key=lambda st: st["run_seconds"])
 
 
 def launch(backend: str, workers: int, name: str) -> dict:
@@ -72,20 +73,19 @@ def main() -> None:
         return
 
     serial = best("serial", 1, args.system, args.repeat)
-    print(f"{args.system}: serial reference {serial['wall_seconds'] - serial['startup_seconds']:.2f} s, "
-          f"{serial['roots']} roots")
-    print(f"{'backend':10} {'workers':>7} {'start s':>8} {'run s':>7} {'tracking s':>10} {'overhead s':>10} "
-          f"{'overhead %':>10} {'speed-up':>8} {'roots':>6}")
+    print(f"{args.system}: serial reference {serial['run_seconds']:.2f} s, {serial['roots']} roots")
+    print(f"{'backend':10} {'workers':>7} {'start s':>8} {'run s':>7} {'stop s':>7} {'tracking s':>10} "
+          f"{'overhead s':>10} {'overhead %':>10} {'speed-up':>8} {'roots':>6}")
     for backend in args.backends:
         base = None
         for w in args.workers:
             st = best(backend, w, args.system, args.repeat)
-            run = st["wall_seconds"] - st["startup_seconds"]
+            run = st["run_seconds"]
             overhead = run - st["tracking_seconds"] / st["workers"]
             base = run if base is None else base
             one = base if args.workers[0] == 1 else float("nan")
             print(f"{backend:10} {st['workers']:7d} {st['startup_seconds']:8.2f} {run:7.2f} "
-                  f"{st['tracking_seconds']:10.2f} {overhead:10.2f} {100 * overhead / one:9.1f}% "
+                  f"{st['teardown_seconds']:7.2f} {st['tracking_seconds']:10.2f} {overhead:10.2f} {100 * overhead / one:9.1f}% "
                   f"{base / run:8.2f} {st['roots']:6d}")
 
 

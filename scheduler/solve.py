@@ -106,11 +106,13 @@ def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None =
             redone, extra = _run_tasks(runner, digest, partition(np.array(suspects), runner.n_workers),
                                        "conservative", lambda *_: None) if suspects else ([], 0.0)
             results = settle(results, redone)
+            finished = time.perf_counter()
     finally:
         if store:
             store.close()
-    wall = time.perf_counter() - started
+    ended = time.perf_counter()
     stats = {"backend": runner.name, "workers": runner.n_workers, "paths_tracked": len(missing),
-             "paths_resumed": len(done), "paths_retracked": len(suspects),
-             "tracking_seconds": seconds + extra, "startup_seconds": ready - started, "wall_seconds": wall}
+             "paths_resumed": len(done), "paths_retracked": len(suspects), "tracking_seconds": seconds + extra,
+             "startup_seconds": ready - started, "run_seconds": finished - ready,
+             "teardown_seconds": ended - finished, "wall_seconds": ended - started}
     return SolveRun(results, stats)
