@@ -122,6 +122,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("aspect-dist: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:         # the reader of our output went away (e.g. `| head`)
+        sys.stderr.close()
+        return 0
     return 0
 
 
