@@ -68,3 +68,22 @@ def test_a_worker_killed_in_the_middle_of_a_solve(dask_cluster, tmp_path):
     result = outcome["result"]
     assert result.to_json() == expected
     assert result.n_nonsingular == 156 and result.n_failed == 0
+
+
+def test_a_pool_process_killed_in_the_middle_of_a_solve(tmp_path):
+    import psutil
+
+    system = ad.example_system("cyclic6")
+    expected = ad.solve(system).to_json()
+    checkpoint = tmp_path / "run.ckpt"
+    outcome = {}
+    solver = threading.Thread(target=lambda: outcome.update(
+        result=ad.solve(system, backend="processes", workers=2, checkpoint=checkpoint)), daemon=True)
+    solver.start()
+    assert _wait_for_records(checkpoint, 1, solver), "the solve ended before any task was recorded"
+    children = psutil.Process().children()
+    assert children, "no pool process to kill"
+    os.kill(children[0].pid, signal.SIGKILL)          # breaks the pool: its tasks are retried
+    killed_while_running = solver.is_alive()
+    solver.join(timeout=300)
+    assert killed_while_running and outcome["result"].to_json() == expected

@@ -40,3 +40,13 @@ class Backend(ABC):
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+def completed(futures: dict, as_completed) -> Iterator[tuple[int, bytes | BaseException]]:
+    """``(task id, result or exception)`` for each of ``futures`` (future → task id) as it
+    completes, ``as_completed`` being the executor's own iterator over finished futures."""
+    for future in as_completed(futures):
+        try:
+            yield futures[future], future.result()
+        except Exception as exc:      # reported to the scheduler, which retries the task
+            yield futures[future], exc

@@ -8,7 +8,7 @@ from aspect_dist.errors import InvalidInputError
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-from .base import Backend
+from .base import Backend, completed
 from .tasks import install_plan, run_task
 
 CONNECT_TIMEOUT = "5s"
@@ -73,11 +73,7 @@ class DaskBackend(Backend):
 
         futures = {self._client.submit(run_task, task, pure=False): task_id
                    for task_id, task in tasks.items()}
-        for future in as_completed(futures, loop=self._client.loop):
-            try:
-                yield futures[future], future.result()
-            except Exception as exc:
-                yield futures[future], exc
+        return completed(futures, lambda fs: as_completed(fs, loop=self._client.loop))
 
     def close(self) -> None:
         if self._client is not None:

@@ -10,7 +10,7 @@ from concurrent.futures import as_completed
 
 from aspect_dist.errors import InvalidInputError
 
-from .base import Backend
+from .base import Backend, completed
 from .tasks import install_plan, run_task
 
 
@@ -42,11 +42,7 @@ class MPIBackend(Backend):
 
     def run(self, tasks):
         futures = {self._executor.submit(run_task, task): task_id for task_id, task in tasks.items()}
-        for future in as_completed(futures):
-            try:
-                yield futures[future], future.result()
-            except Exception as exc:
-                yield futures[future], exc
+        return completed(futures, as_completed)
 
     def close(self) -> None:
         if self._context is not None:

@@ -6,7 +6,7 @@ import multiprocessing
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
-from .base import Backend
+from .base import Backend, completed
 from .tasks import install_plan, run_task
 
 
@@ -37,14 +37,9 @@ class ProcessBackend(Backend):
     def run(self, tasks):
         futures = {self._pool.submit(run_task, task): task_id for task_id, task in tasks.items()}
         broken = False
-        for future in as_completed(futures):
-            try:
-                yield futures[future], future.result()
-            except BrokenProcessPool as exc:
-                broken = True
-                yield futures[future], exc
-            except Exception as exc:
-                yield futures[future], exc
+        for task_id, outcome in completed(futures, as_completed):
+            broken = broken or isinstance(outcome, BrokenProcessPool)
+            yield task_id, outcome
         if broken:
             self._pool.shutdown(wait=False, cancel_futures=True)
             self._pool = self._fresh_pool()
