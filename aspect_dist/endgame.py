@@ -154,6 +154,18 @@ def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOp
     return estimate, winding, steps
 
 
+def _finish_directly(homotopy, X, V, opts: EndgameOptions, topts: TrackerOptions):
+    """Track straight to ``t = 1`` with a small step budget; returns the indices of the paths
+    that arrived at a well-conditioned (regular) endpoint, those endpoints, and the steps taken."""
+    B = X.shape[0]
+    direct = track(homotopy, X, LineSegment(np.full(B, 1 - opts.start_radius), np.ones(B)),
+                   replace(topts, max_steps=opts.direct_max_steps), V)
+    done = np.flatnonzero(direct.status == TrackStatus.DONE)
+    if done.size:
+        done = done[row_scaled_condition(homotopy, direct.X[done]) < opts.regular_condition]
+    return done, direct.X[done], direct.steps
+
+
 def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts: TrackerOptions) -> EndgameResult:
     """Finish paths given at ``t = 1 - opts.start_radius`` (rows of ``X``, tangents ``V``)."""
     B = X.shape[0]
@@ -166,20 +178,12 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
     status = np.full(B, EndStatus.FAILED, dtype=np.int8)
     winding = np.zeros(B, dtype=np.int64)
     steps = np.zeros(B, dtype=np.int64)
-    s0 = opts.start_radius
-    direct = track(homotopy, X, LineSegment(np.full(B, 1 - s0), np.ones(B)),
-                   replace(topts, max_steps=opts.direct_max_steps), V)
-    steps += direct.steps
-    done = np.flatnonzero(direct.status == TrackStatus.DONE)
-    if done.size:
-        regular = done[row_scaled_condition(homotopy, direct.X[done]) < opts.regular_condition]
-        out[regular] = direct.X[regular]
-        status[regular] = EndStatus.REGULAR
-        winding[regular] = 1
+    regular, end, steps[:] = _finish_directly(homotopy, X, V, opts, topts)
+    out[regular], status[regular], winding[regular] = end, EndStatus.REGULAR, 1
 
     pending = np.flatnonzero(status != EndStatus.REGULAR)
     current, tangent = X[pending], V[pending]
-    radius = s0
+    radius = opts.start_radius
     rho_prev = homogeneous_ratio(current, homotopy.columns)
     nu_prev = np.full(pending.size, np.nan)
     previous = np.full_like(current, np.nan)

@@ -8,7 +8,7 @@ import aspect_dist as ad
 from aspect_dist import InvalidInputError, ReturnCode, SystemFormatError
 from conftest import phc_solutions, random_bilinear_system, random_dense_system
 
-SEEDS = [0, 1, 2]
+SEEDS = list(range(6))
 
 
 def _same_points(A, B, tol):
