@@ -27,9 +27,13 @@ class Solution:
     paths: tuple[int, ...]
 
     def to_dict(self) -> dict:
+        """JSON-ready; a non-finite residual or condition number (exactly singular) is ``null``."""
+        def number(v: float):
+            return float(v) if np.isfinite(v) else None
+
         return {"x": [[float(z.real), float(z.imag)] for z in self.x], "kind": self.kind.value,
-                "multiplicity": self.multiplicity, "real": self.real, "residual": self.residual,
-                "condition": self.condition, "paths": list(self.paths)}
+                "multiplicity": self.multiplicity, "real": self.real, "residual": number(self.residual),
+                "condition": number(self.condition), "paths": list(self.paths)}
 
 
 def clusters(points: np.ndarray, tol: float) -> list[list[int]]:
@@ -159,7 +163,7 @@ class SolveResult:
                 "seed": self.seed, "start_system": self.start_system}
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=1)
+        return json.dumps(self.to_dict(), indent=1, allow_nan=False)
 
     def __repr__(self) -> str:
         s = self.summary()
