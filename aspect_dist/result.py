@@ -10,8 +10,9 @@ import numpy as np
 
 from .path_result import PathResult, ReturnCode
 
-NONSINGULAR_TOL = 1e-8   # relative distance under which two refined regular endpoints are one root
-SINGULAR_TOL = 1e-5      # the same for singular endpoints (Cauchy estimates are less accurate)
+NONSINGULAR_TOL = 1e-8   # relative distance under which two refined regular endpoints may be one root,
+ACCURACY = 1e3 * np.finfo(float).eps   # ... if it is also within their accuracy, ACCURACY * condition
+SINGULAR_TOL = 1e-5      # relative distance under which singular endpoints (Cauchy estimates) are one root
 
 
 @dataclass(frozen=True)
@@ -36,9 +37,10 @@ class Solution:
                 "condition": number(self.condition), "paths": list(self.paths)}
 
 
-def clusters(points: np.ndarray, tol: float) -> list[list[int]]:
+def clusters(points: np.ndarray, tol) -> list[list[int]]:
     """Group rows of ``points (k, n)`` whose relative distance ``|a - b|_∞ / (1 + |a|_∞)`` is below
-    ``tol`` (transitively).  Each group is sorted; groups are ordered by their first member."""
+    ``tol`` (a number, or one per point: a pair uses the larger), transitively.  Each group is
+    sorted; groups are ordered by their first member."""
     from scipy.spatial import cKDTree   # imported here: it costs a third of a second at start-up
 
     k = len(points)
@@ -46,6 +48,7 @@ def clusters(points: np.ndarray, tol: float) -> list[list[int]]:
         return []
     real = np.concatenate([points.real, points.imag], axis=1)
     scale = 1.0 + np.abs(points).max(axis=1)
+    tols = np.broadcast_to(np.asarray(tol, dtype=float), (k,))
     parent = list(range(k))
 
     def find(i):
@@ -55,8 +58,8 @@ def clusters(points: np.ndarray, tol: float) -> list[list[int]]:
         return i
 
     tree = cKDTree(real)
-    for a, b in tree.query_pairs(r=tol * float(scale.max()) * np.sqrt(real.shape[1]) * 2):
-        if np.abs(points[a] - points[b]).max() < tol * min(scale[a], scale[b]):
+    for a, b in tree.query_pairs(r=float((tols * scale).max()) * np.sqrt(real.shape[1]) * 2):
+        if np.abs(points[a] - points[b]).max() < max(tols[a], tols[b]) * min(scale[a], scale[b]):
             ra, rb = find(a), find(b)
             if ra != rb:
                 parent[max(ra, rb)] = min(ra, rb)
@@ -69,15 +72,22 @@ def clusters(points: np.ndarray, tol: float) -> list[list[int]]:
 def merge(path_results: Sequence[PathResult]) -> tuple[list[Solution], list[int]]:
     """Distinct solutions, and the path numbers of regular endpoints reached more than once.
 
-    A regular root is reached by exactly one path; a second path ending there has jumped.  Those
-    extra paths are returned (the caller re-tracks them) and the root is reported once.
+    Two regular endpoints are one root only when they are closer than their accuracy (about
+    ``ACCURACY`` times their condition number, at most ``NONSINGULAR_TOL``), so that two distinct,
+    close, ill-conditioned roots are never merged.  A regular root is reached by exactly one path;
+    a second path ending there has jumped: those extra paths are returned (the caller re-tracks
+    them) and the root is reported once.
     """
     solutions, duplicates = [], []
-    for kind, tol in ((ReturnCode.NONSINGULAR, NONSINGULAR_TOL), (ReturnCode.SINGULAR, SINGULAR_TOL)):
+    for kind in (ReturnCode.NONSINGULAR, ReturnCode.SINGULAR):
         members = [r for r in path_results if r.return_code is kind]
         if not members:
             continue
         points = np.array([r.solution for r in members])
+        if kind is ReturnCode.NONSINGULAR:   # distinct roots closer than this are ill-conditioned
+            tol = np.minimum(NONSINGULAR_TOL, np.maximum(ACCURACY, ACCURACY * np.array([r.condition for r in members])))
+        else:
+            tol = SINGULAR_TOL
         for group in clusters(points, tol):
             rs = [members[i] for i in group]
             best = min(rs, key=lambda r: r.residual)

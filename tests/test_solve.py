@@ -42,6 +42,14 @@ def test_double_and_triple_roots_get_their_multiplicity():
     assert all(abs(d.x[0]) < 1e-5 for d in r.distinct)
 
 
+def test_close_distinct_roots_are_not_merged():
+    for gap in (1e-4, 1e-6):
+        r = ad.solve([f"(x - 1)*(x - 1 - {gap})", "y - 2"])
+        assert r.n_nonsingular == 2 and r.n_singular == 0
+        xs = np.sort(r.solutions()[:, 0].real)
+        assert abs(xs[1] - xs[0] - gap) < 1e-3 * gap
+
+
 def test_solutions_at_infinity():
     r = ad.solve(["x*y - 1", "x - 2"])     # Bezout 2: one finite root, one path to infinity
     assert r.summary() == {"paths": 2, "nonsingular": 1, "singular": 0, "at_infinity": 1, "failed": 0, "real": 1}
