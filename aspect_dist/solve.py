@@ -24,7 +24,7 @@ from .polynomial import PolynomialSystem, as_system
 from .refine import classify
 from .result import SolveResult, merge
 from .start_systems import MultiHomogeneousStart, TotalDegreeStart
-from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
+from .tracker import LineSegment, TrackerOptions, TrackStatus, track
 
 START_SYSTEMS = ("total_degree", "multihomogeneous")
 

@@ -1,6 +1,5 @@
 """Checkpoints: resume after the driver is killed; refuse corrupt and foreign files."""
 
-import json
 import os
 import signal
 import subprocess

@@ -2,7 +2,6 @@ import json
 
 import numpy as np
 import pytest
-import sympy
 
 import aspect_dist as ad
 from aspect_dist import InvalidInputError, ReturnCode, SystemFormatError
