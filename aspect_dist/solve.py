@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .endgame import EndgameOptions, endgame
+from .endgame import EndgameOptions, EndStatus, endgame
 from .errors import InvalidInputError
 from .evaluation import CompiledSystem
 from .homotopy import parameter_homotopy, straight_line
@@ -54,11 +54,6 @@ class SolvePlan:
 
     def __post_init__(self):
         self._built = None
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        state["_built"] = None
-        return state
 
     @property
     def n_variables(self) -> int:
@@ -147,7 +142,7 @@ def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOp
     main = track(homotopy, X0, LineSegment(np.zeros(B), np.full(B, t_end)), topts)
     arrived = np.flatnonzero(main.status == TrackStatus.DONE)
     X = np.full_like(main.X, np.nan)
-    status = np.full(B, 3, dtype=np.int8)   # EndStatus.FAILED unless the endgame says otherwise
+    status = np.full(B, EndStatus.FAILED, dtype=np.int8)
     winding = np.zeros(B, dtype=np.int64)
     if arrived.size:
         end = endgame(homotopy, main.X[arrived], main.dXdt[arrived], plan.endgame, topts)

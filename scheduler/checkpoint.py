@@ -55,8 +55,11 @@ def _records(data: bytes, path: Path):
 class Checkpoint:
     """The results recorded so far for one plan, and an appender for new ones.
 
+    Constructing it only reads and validates the file; :meth:`open` (on the one process that
+    schedules) creates it or prepares it for appending.
+
     Args:
-        path: the checkpoint file (created if missing or empty).
+        path: the checkpoint file (created by :meth:`open` if missing or empty).
         digest: the plan's digest; a file written for another plan is refused.
         n_paths: the plan's number of paths.
 
@@ -67,13 +70,15 @@ class Checkpoint:
     def __init__(self, path, digest: str, n_paths: int):
         self.path = Path(path)
         self.results: dict[int, PathResult] = {}
-        header = {"format": "aspect-dist checkpoint", "plan": digest, "paths": int(n_paths)}
+        self._header = {"format": "aspect-dist checkpoint", "plan": digest, "paths": int(n_paths)}
+        self._valid_end = None       # where appending resumes; None: a new file
+        self._file = None
+        header = self._header
         try:
             data = self.path.read_bytes() if self.path.exists() else b""
         except OSError as exc:
             raise CheckpointError(f"checkpoint: cannot read {self.path} ({exc.strerror})") from None
         if not data:
-            self._write_new(header)
             return
         if not data.startswith(MAGIC):
             raise CheckpointError(f"checkpoint: {self.path} is not an aspect-dist checkpoint")
@@ -91,20 +96,21 @@ class Checkpoint:
         for record, valid_end in records:
             for result in unpack_results(record["results"]):
                 self.results[result.path_number] = result
-        self._open(valid_end)
+        self._valid_end = valid_end
 
-    def _write_new(self, header: dict) -> None:
+    def open(self) -> None:
+        """Create the file, or cut off a torn last record and append after the valid ones."""
         try:
-            self._file = open(self.path, "wb")
+            if self._valid_end is None:
+                self._file = open(self.path, "wb")
+                self._file.write(MAGIC)
+                self._append(self._header)
+            else:
+                self._file = open(self.path, "r+b")
+                self._file.truncate(self._valid_end)      # a torn record left by a killed run
+                self._file.seek(self._valid_end)
         except OSError as exc:
             raise CheckpointError(f"checkpoint: cannot write {self.path} ({exc.strerror})") from None
-        self._file.write(MAGIC)
-        self._append(header)
-
-    def _open(self, valid_end: int) -> None:
-        self._file = open(self.path, "r+b")
-        self._file.truncate(valid_end)              # drop a torn record left by a killed run
-        self._file.seek(valid_end)
 
     def _append(self, record: dict) -> None:
         body = msgpack.packb(record)
@@ -120,4 +126,6 @@ class Checkpoint:
             self.results[r.path_number] = r
 
     def close(self) -> None:
-        self._file.close()
+        if self._file is not None:
+            self._file.close()
+            self._file = None

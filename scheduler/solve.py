@@ -51,9 +51,9 @@ def _progress_bar(total: int, initial: int, enabled: bool):
                 disable=not (enabled and sys.stderr.isatty()))
 
 
-def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_done) -> list:
+def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_done) -> tuple[list, float]:
     """Run one task per chunk, retrying failed tasks; ``on_done(packed, results)`` for each
-    finished task."""
+    finished task.  Returns the path results and the seconds the workers spent tracking."""
     pending = {i: encode_task(digest, chunk, preset) for i, chunk in enumerate(chunks)}
     failures = {i: 0 for i in pending}
     results, seconds = [], 0.0
@@ -90,6 +90,8 @@ def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None =
             runner.start(plan_bytes)
             if not runner.is_root:
                 return None
+            if store:
+                store.open()
             ready = time.perf_counter()
             done = dict(store.results) if store else {}
             missing = np.array([p for p in range(n_paths) if p not in done], dtype=np.int64)
