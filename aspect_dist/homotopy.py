@@ -164,16 +164,17 @@ class Homotopy:
         return (self.q0, self.dq, self.patches.A) + self.system.kernel_arrays
 
     def backward_error(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """``max_i |H_i| / (Σ_terms |c| |X|^e)`` row by row: the residual relative to the size of
-        the terms that cancel in it, independent of how the equations and coordinates are scaled."""
+        """``max_i |H_i| / Σ_terms |c| ‖X‖^deg`` row by row: the residual relative to the size the
+        terms of each equation have at that scale — independent of how the equations are scaled,
+        and meaningful where every term vanishes (a root at a coordinate origin)."""
         B, N = X.shape
         q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
-        Y = np.concatenate([X, q], axis=1)
-        F, _ = self.system.evaluate(Y)
-        size, _ = self.system.absolute().evaluate(np.abs(Y).astype(np.complex128))
+        F, _ = self.system.evaluate(np.concatenate([X, q], axis=1))
+        size = np.broadcast_to(np.abs(X).max(axis=1, keepdims=True), (B, N))
+        scale, _ = self.system.absolute().evaluate(np.concatenate([size, np.abs(q)], axis=1).astype(np.complex128))
         patch = np.abs(self.patches.residual(X)) / (1.0 + np.abs(X) @ np.abs(self.patches.A).T)
         with np.errstate(invalid="ignore", divide="ignore"):
-            rel = np.abs(F) / np.maximum(size.real, 1e-300)
+            rel = np.abs(F) / np.maximum(scale.real, 1e-300)
         return np.maximum(rel.max(axis=1), patch.max(axis=1))
 
     def evaluate(self, X: np.ndarray, t: np.ndarray):

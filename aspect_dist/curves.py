@@ -1,0 +1,176 @@
+"""Tracing the real branches of a curve of n equations in n + 1 unknowns (Sect. 3.1, App. C).
+
+The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` inside a box:
+
+1. *Critical points* of ``X0`` on ``Γ`` (singular points included): ``P = 0``, ``J v = 0``,
+   ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
+   without expanding the determinant; a two-group start system in ``(X, v)``.
+2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j``.
+3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
+   parameter homotopies from one generic complex slice (``c`` is the parameter).
+4. *Marching*: from each real midpoint sample towards both ends of its interval, tracking the
+   slice's parameter homotopy along real ``c`` (the predictor–corrector of eqs. 20–21, here RK4
+   and Newton), all branches at once; each branch ends on the nearest slice point at the end.
+5. *Assembly* into a :class:`~aspect_dist.curve_graph.CurveGraph`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy
+
+from .curve_graph import CurveGraph
+from .errors import InvalidInputError
+from .homotopy import Homotopy
+from .polynomial import PolynomialSystem
+from .solve import solve
+from .tracker import LineSegment, TrackStatus, track
+
+REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
+MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
+MARCH_FRACTIONS = np.concatenate([np.arange(1, 16) / 16, 1 - np.ldexp(1 / 16, -np.arange(1, 9))])
+
+
+def _box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), (m,)).copy() for b in box)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"box: expected (lo, hi), numbers or {m} numbers each, got {box!r}") from exc
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all()) or (hi <= lo).any():
+        raise InvalidInputError(f"box: every lower bound must be finite and below its upper bound, got {box!r}")
+    return lo, hi
+
+
+def _real_points(X: np.ndarray, lo, hi) -> np.ndarray:
+    """Real rows of ``X`` (imaginary parts dropped) that lie in the box."""
+    if not len(X):
+        return np.zeros((0, len(lo)))
+    scale = 1 + np.abs(X).max(axis=1)
+    real = np.abs(X.imag).max(axis=1) < REAL_TOL * scale
+    R = X[real].real
+    pad = 1e-9 * (hi - lo)
+    return R[((R >= lo - pad) & (R <= hi + pad)).all(axis=1)]
+
+
+class CurveTracer:
+    """The sweep of one curve: its systems, solved with the given backend and seed."""
+
+    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, backend: str, workers, seed: int):
+        self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
+        self.options = dict(backend=backend, workers=workers, seed=seed)
+        others = [v for j, v in enumerate(system.variables) if j != sweep]
+        self.others = others
+        self.slice_system = PolynomialSystem([p.as_expr() for p in system.equations], variables=others,
+                                             parameters=[system.variables[sweep]])
+        self.rng = np.random.default_rng(seed)
+
+    def _full(self, c: float, Y: np.ndarray) -> np.ndarray:
+        """Points ``(c, Y)`` with the sweep coordinate put back in its place."""
+        return np.insert(Y, self.sweep, c, axis=1)
+
+    def critical_points(self) -> np.ndarray:
+        """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
+        n = self.system.n_equations
+        vs = sympy.symbols(f"_v0:{n}")
+        P = [p.as_expr() for p in self.system.equations]
+        J = [[sympy.diff(p, x) for x in self.others] for p in P]
+        a = self.rng.normal(size=n)
+        eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
+        eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
+        variables = list(self.system.variables) + list(vs)
+        groups = [[str(v) for v in self.system.variables], [str(v) for v in vs]]
+        result = solve(PolynomialSystem(eqs, variables=variables), start_system="multihomogeneous",
+                       variable_groups=groups, **self.options)
+        return _real_points(result.solutions()[:, :n + 1], self.lo, self.hi)
+
+    def box_points(self) -> np.ndarray:
+        """Real points where the curve meets a face of the box (step 2)."""
+        found = []
+        P = [p.as_expr() for p in self.system.equations]
+        for j, x in enumerate(self.system.variables):
+            for bound in (self.lo[j], self.hi[j]):
+                result = solve(PolynomialSystem(P + [x - float(bound)], variables=self.system.variables),
+                               **self.options)
+                found.append(_real_points(result.solutions(), self.lo, self.hi))
+        return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
+
+    def slices(self, values: np.ndarray) -> list[np.ndarray]:
+        """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
+        c_star = complex(self.rng.normal(), self.rng.normal())
+        generic = solve(self.slice_system, parameters=[c_star], **self.options)
+        start = generic.solutions(only_nonsingular=True)
+        out = []
+        for c in values:
+            if not len(start):
+                out.append(np.zeros((0, len(self.lo))))
+                continue
+            moved = solve(self.slice_system, start_solutions=start, start_parameters=[c_star],
+                          target_parameters=[c], **self.options)
+            out.append(_real_points(self._full(c, moved.solutions()), self.lo, self.hi))
+        return out
+
+    def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``.
+
+        Returns the polylines ``(B, K, n + 1)`` (stopping just short of ``c_to``) and whether each
+        branch was followed to the end.
+        """
+        compiled = self.slice_system.compile()
+        n = len(self.others)
+        target = compiled.homogenize([list(range(n))])
+        homotopy = Homotopy(target, n, [list(range(n))], [0.0], [1.0], self.rng)   # the parameter is t
+        Y = np.delete(starts, self.sweep, axis=1).astype(np.complex128)
+        X = homotopy.patches.project(np.concatenate([Y, np.ones((len(Y), 1))], axis=1))
+        lines, ok = [], np.ones(len(Y), dtype=bool)
+        previous = np.asarray(c_from, dtype=float)
+        tangent = None
+        for f in MARCH_FRACTIONS:
+            c = c_from + f * (c_to - c_from)
+            st = track(homotopy, X, LineSegment(previous, c), dXdt=tangent)
+            ok &= st.status == TrackStatus.DONE
+            X, tangent, previous = st.X, st.dXdt, c
+            lines.append(np.insert((X[:, :n] / X[:, n:]).real, self.sweep, c, axis=1))
+        return np.stack(lines, axis=1), ok
+
+
+def trace_curve(equations, variables, box, *, direction=None, backend: str = "serial", workers=None,
+                seed: int = 0) -> CurveGraph:
+    """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
+
+    Args:
+        equations: sympy expressions or strings.
+        variables: the ``n + 1`` unknowns (names or Symbols).
+        box: ``(lo, hi)``, each a number or one number per variable.
+        direction: the sweep coordinate (a variable name or index; default the first).
+        backend, workers, seed: as for :func:`aspect_dist.solve`.
+
+    Raises:
+        SystemFormatError: an equation is invalid or not polynomial.
+        InvalidInputError: the counts do not match, the box is empty or inverted, or the
+            direction is not a variable.
+    """
+    system = PolynomialSystem(equations, variables=variables)
+    m = system.n_variables
+    if system.n_equations != m - 1:
+        raise InvalidInputError(f"equations: a curve needs n equations in n + 1 unknowns, got "
+                                f"{system.n_equations} equations in {m} unknowns")
+    lo, hi = _box(box, m)
+    names = system.variable_names
+    if direction is None:
+        sweep = 0
+    elif isinstance(direction, (int, np.integer)) and 0 <= direction < m:
+        sweep = int(direction)
+    elif str(direction) in names:
+        sweep = names.index(str(direction))
+    else:
+        raise InvalidInputError(f"direction: expected one of {', '.join(names)}, got {direction!r}")
+    tracer = CurveTracer(system, lo, hi, sweep, backend, workers, seed)
+    critical = tracer.critical_points()
+    boundary = tracer.box_points()
+    breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
+    breaks = np.unique(np.round(breaks, 12))
+    breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
+    mids = (breaks[:-1] + breaks[1:]) / 2
+    at_breaks = tracer.slices(breaks)
+    at_mids = tracer.slices(mids)
+    return CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
