@@ -86,7 +86,7 @@ def _solve(args) -> int:
     result = solve(system, backend=args.backend, workers=args.workers, seed=args.seed,
                    scheduler=args.scheduler, checkpoint=args.checkpoint,
                    start_system=args.start_system, variable_groups=groups, progress=True)
-    if result is None:          # an MPI worker rank: rank 0 reports
+    if result.stats.get("rank", 0) != 0:      # an MPI worker rank: rank 0 reports
         return 0
     elapsed = time.perf_counter() - started
     document = result.to_json()

@@ -250,7 +250,7 @@ def solve(system, *, backend: str = "serial", workers: int | None = None, seed: 
           start_system: str = "total_degree", variable_groups=None, parameters=None,
           start_solutions=None, start_parameters=None, target_parameters=None,
           tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
-          progress: bool = False) -> SolveResult | None:
+          progress: bool = False) -> SolveResult:
     """Solve a square polynomial system, or move solutions along a parameter homotopy.
 
     Args:
@@ -273,7 +273,7 @@ def solve(system, *, backend: str = "serial", workers: int | None = None, seed: 
         progress: show a progress bar over paths (on a terminal).
 
     Returns:
-        A :class:`SolveResult` (``None`` on the worker ranks of an MPI run).
+        A :class:`SolveResult` — under MPI on every rank (``stats["rank"]`` tells which).
 
     Raises:
         SystemFormatError: the system is invalid (see :class:`PolynomialSystem`) or not square.
@@ -289,8 +289,6 @@ def solve(system, *, backend: str = "serial", workers: int | None = None, seed: 
                              tracker_options=tracker_options, endgame_options=endgame_options)
     run = run_solve(plan, backend=backend, workers=workers, scheduler=scheduler, checkpoint=checkpoint,
                     progress=progress)
-    if run is None:
-        return None
     result = SolveResult(system.variable_names, run.results, plan.seed, plan.start_system)
     result.stats = run.stats
     return result

@@ -33,7 +33,7 @@ def measure(backend: str, workers: int, name: str) -> dict | None:
     system = ad.example_system(name)
     ad.solve(ad.example_system("noon3"))
     result = ad.solve(system, backend=backend, workers=None if backend == "mpi" else workers)
-    if result is None:           # an MPI worker rank
+    if result.stats["rank"] != 0:     # an MPI worker rank
         return None
     st = dict(result.stats)
     st["roots"] = result.n_nonsingular + result.n_singular

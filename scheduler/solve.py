@@ -75,46 +75,58 @@ def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_d
 
 
 def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None = None,
-              scheduler: str | None = None, checkpoint=None, progress: bool = False) -> SolveRun | None:
+              scheduler: str | None = None, checkpoint=None, progress: bool = False) -> SolveRun:
     """Track every path of ``plan`` on ``backend``; results ordered by path number.
 
-    Returns ``None`` on the processes that served as MPI workers.
+    Under MPI every rank gets the run (rank 0 scheduled it); an error is raised on all ranks.
     """
     started = time.perf_counter()
     runner = make_backend(backend, workers, scheduler)
     digest, plan_bytes = encode_plan(plan)
-    n_paths = plan.n_paths
-    store = Checkpoint(checkpoint, digest, n_paths) if checkpoint is not None else None
+    store = Checkpoint(checkpoint, digest, plan.n_paths) if checkpoint is not None else None
+    outcome = None
     try:
         with runner:
             runner.start(plan_bytes)
-            if not runner.is_root:
-                return None
-            if store:
-                store.open()
-            ready = time.perf_counter()
-            done = dict(store.results) if store else {}
-            missing = np.array([p for p in range(n_paths) if p not in done], dtype=np.int64)
-            with _progress_bar(n_paths, len(done), progress) as bar:
-                def record(packed, task_results):
-                    if store:
-                        store.add(packed, task_results)
-                    bar.update(len(task_results))
-
-                tracked, seconds = _run_tasks(runner, digest, partition(missing, runner.n_workers),
-                                              "default", record)
-            results = sorted(list(done.values()) + tracked, key=lambda r: r.path_number)
-            suspects = suspect_paths(results)
-            redone, extra = _run_tasks(runner, digest, partition(np.array(suspects), runner.n_workers),
-                                       "conservative", lambda *_: None) if suspects else ([], 0.0)
-            results = settle(results, redone)
-            finished = time.perf_counter()
+            if runner.is_root:
+                try:
+                    outcome = _schedule(runner, plan, digest, store, progress, started)
+                except Exception as exc:      # handed to every rank below, then raised there
+                    outcome = exc
     finally:
         if store:
             store.close()
-    ended = time.perf_counter()
+    outcome = runner.share(outcome)
+    if isinstance(outcome, Exception):
+        raise outcome
+    outcome.stats["teardown_seconds"] = time.perf_counter() - started - outcome.stats["wall_seconds"]
+    outcome.stats["wall_seconds"] += outcome.stats["teardown_seconds"]
+    outcome.stats["rank"] = runner.rank
+    return outcome
+
+
+def _schedule(runner, plan: SolvePlan, digest: str, store, progress: bool, started: float) -> SolveRun:
+    """The scheduling process's part of :func:`run_solve`."""
+    if store:
+        store.open()
+    ready = time.perf_counter()
+    n_paths = plan.n_paths
+    done = dict(store.results) if store else {}
+    missing = np.array([p for p in range(n_paths) if p not in done], dtype=np.int64)
+    with _progress_bar(n_paths, len(done), progress) as bar:
+        def record(packed, task_results):
+            if store:
+                store.add(packed, task_results)
+            bar.update(len(task_results))
+
+        tracked, seconds = _run_tasks(runner, digest, partition(missing, runner.n_workers), "default", record)
+    results = sorted(list(done.values()) + tracked, key=lambda r: r.path_number)
+    suspects = suspect_paths(results)
+    redone, extra = _run_tasks(runner, digest, partition(np.array(suspects), runner.n_workers),
+                               "conservative", lambda *_: None) if suspects else ([], 0.0)
+    results = settle(results, redone)
+    finished = time.perf_counter()
     stats = {"backend": runner.name, "workers": runner.n_workers, "paths_tracked": len(missing),
              "paths_resumed": len(done), "paths_retracked": len(suspects), "tracking_seconds": seconds + extra,
-             "startup_seconds": ready - started, "run_seconds": finished - ready,
-             "teardown_seconds": ended - finished, "wall_seconds": ended - started}
+             "startup_seconds": ready - started, "run_seconds": finished - ready, "wall_seconds": finished - started}
     return SolveRun(results, stats)

@@ -19,10 +19,13 @@ class Backend(ABC):
        completes, or ``(task id, exception)`` for a task that raised or whose worker was lost;
        one task's failure never stops the others.
     4. :meth:`close` — release what :meth:`start` acquired (pools, clusters it started).
+    5. :meth:`share` — after :meth:`close`, hand the scheduling process's value to every process
+       of the run (the identity where only one process runs the program).
     """
 
     name = "backend"
     is_root = True
+    rank = 0
     n_workers = 1
 
     @abstractmethod
@@ -33,6 +36,10 @@ class Backend(ABC):
 
     def close(self) -> None:
         """Nothing to release by default."""
+
+    def share(self, value):
+        """The scheduling process's ``value``, on every process of the run."""
+        return value
 
     def __enter__(self):
         return self

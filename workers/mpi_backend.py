@@ -1,7 +1,9 @@
 """MPI through ``mpi4py.futures``: ``mpiexec -n N python -m aspect_dist ... --backend mpi``.
 
-Every rank runs the same command; rank 0 schedules and the other ``N - 1`` ranks track paths
-(``MPICommExecutor``).  The plan reaches each worker rank once, through the pool's initializer.
+Every rank runs the same program; during a solve rank 0 schedules and the other ``N - 1`` ranks
+track paths (``MPICommExecutor``), and afterwards every rank receives the result, so that the
+program goes on in step on all ranks (a curve trace makes many solves).  The plan reaches each
+worker rank once per solve, through the pool's initializer.
 """
 
 from __future__ import annotations
@@ -21,12 +23,14 @@ class MPIBackend(Backend):
         self._requested = n_workers
         self._context = None
         self._executor = None
+        self._comm = None
 
     def start(self, plan_bytes: bytes) -> None:
         from mpi4py import MPI
         from mpi4py.futures import MPICommExecutor
 
-        comm = MPI.COMM_WORLD
+        comm = self._comm = MPI.COMM_WORLD
+        self.rank = comm.Get_rank()
         if comm.Get_size() < 2:
             raise InvalidInputError("backend: mpi runs under `mpiexec -n N` with N >= 2 "
                                     "(rank 0 schedules, ranks 1..N-1 track paths)")
@@ -48,3 +52,6 @@ class MPIBackend(Backend):
         if self._context is not None:
             self._context.__exit__(None, None, None)
             self._context = None
+
+    def share(self, value):
+        return self._comm.bcast(value, root=0)
