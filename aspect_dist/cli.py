@@ -60,6 +60,19 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--checkpoint", metavar="PATH", default=None,
                        help="record finished tasks in PATH; rerunning the command resumes from it")
     solve.add_argument("--json", metavar="OUT", default=None, help="write the result as JSON ('-': stdout)")
+
+    curve = sub.add_parser("curve", help="trace the real curve of n equations in n + 1 unknowns",
+                           description="Trace every real branch of a curve inside a box (Sect. 3.1).")
+    curve.add_argument("equations", metavar="EQ", nargs="+", help="a polynomial equation (string)")
+    curve.add_argument("--vars", required=True, help="the n + 1 unknowns, comma separated (x,y,z)")
+    curve.add_argument("--box", nargs=2, type=float, required=True, metavar=("LO", "HI"),
+                       help="trace inside [LO, HI]^(n+1)")
+    curve.add_argument("--direction", default=None, help="the sweep variable (default: the first)")
+    curve.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves run")
+    curve.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
+    curve.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
+    curve.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+    curve.add_argument("--json", metavar="OUT", default=None, help="write the graph as JSON ('-': stdout)")
     return parser
 
 
@@ -108,12 +121,37 @@ def _solve(args) -> int:
     return 0
 
 
+def _curve(args) -> int:
+    from .curves import trace_curve
+
+    variables = [v.strip() for v in args.vars.split(",") if v.strip()]
+    graph = trace_curve(args.equations, variables, tuple(args.box), direction=args.direction,
+                        backend=args.backend, workers=args.workers, scheduler=args.scheduler, seed=args.seed)
+    if graph.rank != 0:             # an MPI worker rank: rank 0 reports
+        return 0
+    document = graph.to_json()
+    if args.json == "-":
+        print(document)
+        return 0
+    if args.json is not None:
+        try:
+            Path(args.json).write_text(document + "\n")
+        except OSError as exc:
+            raise InvalidInputError(f"--json: cannot write {args.json!r}: {exc.strerror}") from exc
+    degrees = graph.degrees()
+    print(f"{len(graph.nodes)} nodes ({', '.join(f'{n.kind} of degree {d}' for n, d in zip(graph.nodes, degrees))}), "
+          f"{len(graph.arcs)} arcs, {graph.n_components} component(s)")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         if args.command == "solve":
             return _solve(args)
+        if args.command == "curve":
+            return _curve(args)
     except AspectDistError as exc:
         print(f"aspect-dist: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

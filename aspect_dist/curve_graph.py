@@ -40,6 +40,7 @@ class CurveGraph:
         self.variables = list(variables)
         self.nodes = nodes
         self.arcs = arcs
+        self.rank = 0       # the MPI rank of the process that traced it (only rank 0 reports)
 
     @property
     def n_components(self) -> int:

@@ -55,14 +55,15 @@ def _real_points(X: np.ndarray, lo, hi) -> np.ndarray:
 class CurveTracer:
     """The sweep of one curve: its systems, solved with the given backend and seed."""
 
-    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, backend: str, workers, seed: int):
+    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, options: dict):
         self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
-        self.options = dict(backend=backend, workers=workers, seed=seed)
+        self.options = options
+        self.rank = 0               # the MPI rank this process has in the solves (0 elsewhere)
         others = [v for j, v in enumerate(system.variables) if j != sweep]
         self.others = others
         self.slice_system = PolynomialSystem([p.as_expr() for p in system.equations], variables=others,
                                              parameters=[system.variables[sweep]])
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(options["seed"])
 
     def _full(self, c: float, Y: np.ndarray) -> np.ndarray:
         """Points ``(c, Y)`` with the sweep coordinate put back in its place."""
@@ -79,9 +80,14 @@ class CurveTracer:
         eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
         variables = list(self.system.variables) + list(vs)
         groups = [[str(v) for v in self.system.variables], [str(v) for v in vs]]
-        result = solve(PolynomialSystem(eqs, variables=variables), start_system="multihomogeneous",
-                       variable_groups=groups, **self.options)
+        result = self._solve(PolynomialSystem(eqs, variables=variables), start_system="multihomogeneous",
+                             variable_groups=groups)
         return _real_points(result.solutions()[:, :n + 1], self.lo, self.hi)
+
+    def _solve(self, system, **kwargs):
+        result = solve(system, **self.options, **kwargs)
+        self.rank = result.stats.get("rank", 0)
+        return result
 
     def box_points(self) -> np.ndarray:
         """Real points where the curve meets a face of the box (step 2)."""
@@ -89,23 +95,22 @@ class CurveTracer:
         P = [p.as_expr() for p in self.system.equations]
         for j, x in enumerate(self.system.variables):
             for bound in (self.lo[j], self.hi[j]):
-                result = solve(PolynomialSystem(P + [x - float(bound)], variables=self.system.variables),
-                               **self.options)
+                result = self._solve(PolynomialSystem(P + [x - float(bound)], variables=self.system.variables))
                 found.append(_real_points(result.solutions(), self.lo, self.hi))
         return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
 
     def slices(self, values: np.ndarray) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
         c_star = complex(self.rng.normal(), self.rng.normal())
-        generic = solve(self.slice_system, parameters=[c_star], **self.options)
+        generic = self._solve(self.slice_system, parameters=[c_star])
         start = generic.solutions(only_nonsingular=True)
         out = []
         for c in values:
             if not len(start):
                 out.append(np.zeros((0, len(self.lo))))
                 continue
-            moved = solve(self.slice_system, start_solutions=start, start_parameters=[c_star],
-                          target_parameters=[c], **self.options)
+            moved = self._solve(self.slice_system, start_solutions=start, start_parameters=[c_star],
+                                target_parameters=[c])
             out.append(_real_points(self._full(c, moved.solutions()), self.lo, self.hi))
         return out
 
@@ -134,7 +139,7 @@ class CurveTracer:
 
 
 def trace_curve(equations, variables, box, *, direction=None, backend: str = "serial", workers=None,
-                seed: int = 0) -> CurveGraph:
+                scheduler: str | None = None, seed: int = 0) -> CurveGraph:
     """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
 
     Args:
@@ -142,7 +147,8 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
         variables: the ``n + 1`` unknowns (names or Symbols).
         box: ``(lo, hi)``, each a number or one number per variable.
         direction: the sweep coordinate (a variable name or index; default the first).
-        backend, workers, seed: as for :func:`aspect_dist.solve`.
+        backend, workers, scheduler, seed: as for :func:`aspect_dist.solve` (every polynomial
+            solve of the trace runs there; the marching runs in this process, all branches at once).
 
     Raises:
         SystemFormatError: an equation is invalid or not polynomial.
@@ -164,7 +170,8 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
         sweep = names.index(str(direction))
     else:
         raise InvalidInputError(f"direction: expected one of {', '.join(names)}, got {direction!r}")
-    tracer = CurveTracer(system, lo, hi, sweep, backend, workers, seed)
+    tracer = CurveTracer(system, lo, hi, sweep, dict(backend=backend, workers=workers, scheduler=scheduler,
+                                                     seed=seed))
     critical = tracer.critical_points()
     boundary = tracer.box_points()
     breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
@@ -173,4 +180,6 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
     mids = (breaks[:-1] + breaks[1:]) / 2
     at_breaks = tracer.slices(breaks)
     at_mids = tracer.slices(mids)
-    return CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
+    graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
+    graph.rank = tracer.rank
+    return graph
