@@ -2,7 +2,7 @@
 
 The modules, in dependency order, read as the continuation engine (the paper's App. D):
 errors → polynomial systems → batched evaluation → start systems → homotopies → predictor,
-corrector → tracker → endgame → refinement → results → solve.
+corrector → tracker → endgame → refinement → results → solve; then curve tracing (App. C).
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
@@ -17,6 +17,8 @@ from .path_result import PathResult, ReturnCode
 from .result import Solution, SolveResult
 from .solve import solve
 from .examples import example_names, example_system
+from .curve_graph import CurveArc, CurveGraph, CurveNode
+from .curves import trace_curve
 
 __version__ = "0.1.0"
 
@@ -25,5 +27,5 @@ __all__ = [
     "PolynomialSystem", "CompiledSystem", "parse_phc", "read_phc", "write_phc",
     "TotalDegreeStart", "MultiHomogeneousStart", "Homotopy", "straight_line", "parameter_homotopy",
     "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",
-    "solve", "example_names", "example_system",
+    "solve", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
 ]
