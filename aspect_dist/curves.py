@@ -4,7 +4,10 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
 
 1. *Critical points* of ``X0`` on ``Γ`` (singular points included): ``P = 0``, ``J v = 0``,
    ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
-   without expanding the determinant; a two-group start system in ``(X, v)``.
+   without expanding the determinant.  Solved from a total-degree start: measured on the
+   parabolic curve of the torus (``benchmarks/bench_curves.py``), 1600 total-degree paths took
+   24.6 s against 80.9 s for the 480 paths of the two-group ``(X, v)`` start, whose
+   linear-product start system, expanded into monomials, costs more to evaluate than it saves.
 2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j``.
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
    parameter homotopies from one generic complex slice (``c`` is the parameter).
@@ -79,9 +82,7 @@ class CurveTracer:
         eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
         eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
         variables = list(self.system.variables) + list(vs)
-        groups = [[str(v) for v in self.system.variables], [str(v) for v in vs]]
-        result = self._solve(PolynomialSystem(eqs, variables=variables), start_system="multihomogeneous",
-                             variable_groups=groups)
+        result = self._solve(PolynomialSystem(eqs, variables=variables))
         return _real_points(result.solutions()[:, :n + 1], self.lo, self.hi)
 
     def _solve(self, system, **kwargs):

@@ -4,7 +4,7 @@
 
 Eq. (12) (App. B.1.2) is ``∇F^T adj(H) ∇F = 0`` with ``H`` the Hessian of ``F``; with ``F = 0``
 it is the parabolic curve, here known in closed form: the circles ``z = ±r``, ``x² + y² = R²``.
-Prints the time of each step, the paths tracked, the branches marched and the time per branch,
+Prints the total time, the polynomial solves and paths tracked, the time per arc,
 and the distance of the traced points to the closed form.
 """
 
