@@ -11,9 +11,10 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
 2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j``.
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
    parameter homotopies from one generic complex slice (``c`` is the parameter).
-4. *Marching*: from each real midpoint sample towards both ends of its interval, tracking the
-   slice's parameter homotopy along real ``c`` (the predictor–corrector of eqs. 20–21, here RK4
-   and Newton), all branches at once; each branch ends on the nearest slice point at the end.
+4. *Marching* (:mod:`.marching`): from each real midpoint sample towards both ends of its
+   interval, tracking the slice's parameter homotopy along real ``c`` (the predictor–corrector of
+   eqs. 20–21, here RK4 and Newton), each branch a task on the backend; each branch ends on the
+   nearest slice point at the end.
 5. *Assembly* into a :class:`~aspect_dist.curve_graph.CurveGraph`.
 """
 
@@ -24,14 +25,12 @@ import sympy
 
 from .curve_graph import CurveGraph
 from .errors import InvalidInputError
-from .homotopy import Homotopy
+from .marching import MARCH_FRACTIONS, march_plan
 from .polynomial import PolynomialSystem
 from .solve import solve
-from .tracker import LineSegment, TrackStatus, track
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
-MARCH_FRACTIONS = np.concatenate([np.arange(1, 16) / 16, 1 - np.ldexp(1 / 16, -np.arange(1, 9))])
 
 
 def _box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -116,27 +115,18 @@ class CurveTracer:
         return out
 
     def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``.
+        """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``, each
+        branch a task on the backend (step 4).  Returns the polylines ``(B, K, n + 1)``, stopping
+        just short of ``c_to``, and whether each branch was followed to the end."""
+        from scheduler import run_march
 
-        Returns the polylines ``(B, K, n + 1)`` (stopping just short of ``c_to``) and whether each
-        branch was followed to the end.
-        """
-        compiled = self.slice_system.compile()
-        n = len(self.others)
-        target = compiled.homogenize([list(range(n))])
-        homotopy = Homotopy(target, n, [list(range(n))], [0.0], [1.0], self.rng)   # the parameter is t
-        Y = np.delete(starts, self.sweep, axis=1).astype(np.complex128)
-        X = homotopy.patches.project(np.concatenate([Y, np.ones((len(Y), 1))], axis=1))
-        lines, ok = [], np.ones(len(Y), dtype=bool)
-        previous = np.asarray(c_from, dtype=float)
-        tangent = None
-        for f in MARCH_FRACTIONS:
-            c = c_from + f * (c_to - c_from)
-            st = track(homotopy, X, LineSegment(previous, c), dXdt=tangent)
-            ok &= st.status == TrackStatus.DONE
-            X, tangent, previous = st.X, st.dXdt, c
-            lines.append(np.insert((X[:, :n] / X[:, n:]).real, self.sweep, c, axis=1))
-        return np.stack(lines, axis=1), ok
+        plan = march_plan(self.slice_system, self.options["seed"])
+        c_from, c_to = np.asarray(c_from, dtype=float), np.asarray(c_to, dtype=float)
+        lines, ok = run_march(plan, np.delete(starts, self.sweep, axis=1), c_from, c_to,
+                              backend=self.options["backend"], workers=self.options["workers"],
+                              scheduler=self.options["scheduler"])
+        values = c_from[:, None] + MARCH_FRACTIONS[None, :] * (c_to - c_from)[:, None]
+        return np.insert(lines, self.sweep, values, axis=2), ok
 
 
 def trace_curve(equations, variables, box, *, direction=None, backend: str = "serial", workers=None,
@@ -148,8 +138,8 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
         variables: the ``n + 1`` unknowns (names or Symbols).
         box: ``(lo, hi)``, each a number or one number per variable.
         direction: the sweep coordinate (a variable name or index; default the first).
-        backend, workers, scheduler, seed: as for :func:`aspect_dist.solve` (every polynomial
-            solve of the trace runs there; the marching runs in this process, all branches at once).
+        backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every polynomial
+            solve and every branch's march of the trace runs there.
 
     Raises:
         SystemFormatError: an equation is invalid or not polynomial.

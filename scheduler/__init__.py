@@ -3,6 +3,8 @@
 from workers import BACKENDS
 
 from .checkpoint import Checkpoint, CheckpointError
-from .solve import SolveRun, partition, run_solve
+from .march import run_march
+from .solve import SolveRun, partition, run_solve, run_with_retries
 
-__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "SolveRun", "partition", "run_solve"]
+__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "SolveRun", "partition", "run_march", "run_solve",
+           "run_with_retries"]

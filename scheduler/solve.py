@@ -51,27 +51,39 @@ def _progress_bar(total: int, initial: int, enabled: bool):
                 disable=not (enabled and sys.stderr.isatty()))
 
 
-def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_done) -> tuple[list, float]:
-    """Run one task per chunk, retrying failed tasks; ``on_done(packed, results)`` for each
-    finished task.  Returns the path results and the seconds the workers spent tracking."""
-    pending = {i: encode_task(digest, chunk, preset) for i, chunk in enumerate(chunks)}
+def run_with_retries(backend, tasks: dict[int, bytes], on_done=None, describe=str) -> dict[int, bytes]:
+    """Run the tasks, re-running each that fails up to ``MAX_ATTEMPTS`` times; returns their
+    results by task id.  ``on_done(task_id, result)`` is called as each one finishes."""
+    pending = dict(tasks)
     failures = {i: 0 for i in pending}
-    results, seconds = [], 0.0
+    results = {}
     while pending:
         for task_id, outcome in backend.run(dict(pending)):
             if isinstance(outcome, BaseException):
                 failures[task_id] += 1
                 if failures[task_id] >= MAX_ATTEMPTS:
-                    c = chunks[task_id]
-                    raise SolveError(f"task {task_id} (paths {c[0]}..{c[-1]}) failed {MAX_ATTEMPTS} times; "
+                    raise SolveError(f"task {task_id} ({describe(task_id)}) failed {MAX_ATTEMPTS} times; "
                                      f"last error: {outcome.__class__.__name__}: {outcome}")
                 continue
-            packed, task_results, task_seconds = decode_result(outcome)
-            on_done(packed, task_results)
-            results += task_results
-            seconds += task_seconds
+            if on_done is not None:
+                on_done(task_id, outcome)
+            results[task_id] = outcome
             del pending[task_id]
-    return results, seconds
+    return results
+
+
+def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_done) -> tuple[list, float]:
+    """One path-tracking task per chunk; ``on_done(packed, results)`` for each finished task.
+    Returns the path results and the seconds the workers spent tracking."""
+    tasks = {i: encode_task(digest, chunk, preset) for i, chunk in enumerate(chunks)}
+    decoded = {}
+
+    def done(task_id, outcome):
+        decoded[task_id] = decode_result(outcome)
+        on_done(*decoded[task_id][:2])
+
+    run_with_retries(backend, tasks, done, lambda i: f"paths {chunks[i][0]}..{chunks[i][-1]}")
+    return [r for i in sorted(decoded) for r in decoded[i][1]], sum(d[2] for d in decoded.values())
 
 
 def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None = None,

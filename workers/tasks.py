@@ -1,4 +1,4 @@
-"""The task every backend runs: track one chunk of the paths of a solve.
+"""The tasks every backend runs: track one chunk of the paths of a solve, or march curve branches.
 
 Payloads and results are msgpack bytes of plain data (:mod:`aspect_dist.plain`).  A worker
 keeps the plans it has seen in a per-process cache keyed by their digest, so the compiled
@@ -16,6 +16,7 @@ import msgpack
 import numpy as np
 
 from aspect_dist.path_result import PathResult, ReturnCode
+from aspect_dist.marching import march
 from aspect_dist.plain import pack_array, unpack_array
 from aspect_dist.solve import SolvePlan, track_paths
 from aspect_dist.tracker import PRESETS
@@ -49,18 +50,25 @@ def encode_task(digest: str, path_numbers: np.ndarray, preset: str = "default") 
                           "preset": preset})
 
 
-def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
-    """Track the task's paths with the installed plan (installing ``plan_bytes`` if given)."""
+def encode_march_task(digest: str, Y: np.ndarray, c_from: np.ndarray, c_to: np.ndarray) -> bytes:
+    return msgpack.packb({"plan": digest, "kind": "march", "Y": pack_array(np.asarray(Y, dtype=np.float64)),
+                          "from": pack_array(np.asarray(c_from, dtype=np.float64)),
+                          "to": pack_array(np.asarray(c_to, dtype=np.float64))})
+
+
+def run_task(task: bytes) -> bytes:
+    """Run a task with its installed plan: track a chunk of paths, or march curve branches."""
     spec = msgpack.unpackb(task)
-    if plan_bytes is not None:
-        install_plan(plan_bytes)
     plan = _PLANS.get(spec["plan"])
     if plan is None:
         raise RuntimeError(f"plan {spec['plan'][:12]} is not installed on worker {os.getpid()}")
-    paths = unpack_array(spec["paths"])
     started = time.perf_counter()
+    if spec.get("kind") == "march":
+        lines, ok = march(plan, unpack_array(spec["Y"]), unpack_array(spec["from"]), unpack_array(spec["to"]))
+        return msgpack.packb({"lines": pack_array(lines), "ok": pack_array(ok),
+                              "seconds": time.perf_counter() - started})
     options = None if spec["preset"] == "default" else PRESETS[spec["preset"]]
-    results = track_paths(plan, paths, options)
+    results = track_paths(plan, unpack_array(spec["paths"]), options)
     return msgpack.packb({"results": pack_results(results), "seconds": time.perf_counter() - started,
                           "worker": os.getpid()})
 
