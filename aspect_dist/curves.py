@@ -161,16 +161,18 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
         sweep = names.index(str(direction))
     else:
         raise InvalidInputError(f"direction: expected one of {', '.join(names)}, got {direction!r}")
-    tracer = CurveTracer(system, lo, hi, sweep, dict(backend=backend, workers=workers, scheduler=scheduler,
-                                                     seed=seed))
-    critical = tracer.critical_points()
-    boundary = tracer.box_points()
-    breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
-    breaks = np.unique(np.round(breaks, 12))
-    breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
-    mids = (breaks[:-1] + breaks[1:]) / 2
-    at_breaks = tracer.slices(breaks)
-    at_mids = tracer.slices(mids)
-    graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
+    from workers import session
+
+    with session(backend, workers, scheduler) as options:
+        tracer = CurveTracer(system, lo, hi, sweep, dict(options, seed=seed))
+        critical = tracer.critical_points()
+        boundary = tracer.box_points()
+        breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
+        breaks = np.unique(np.round(breaks, 12))
+        breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
+        mids = (breaks[:-1] + breaks[1:]) / 2
+        at_breaks = tracer.slices(breaks)
+        at_mids = tracer.slices(mids)
+        graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
     graph.rank = tracer.rank
     return graph

@@ -137,3 +137,8 @@ def test_same_graph_on_a_dask_cluster(graphs, dask_cluster):
 def test_bad_input(kwargs, error, message):
     with pytest.raises(error, match=message):
         trace_curve(**kwargs)
+
+
+def test_same_graph_on_a_local_cluster_started_for_the_trace(graphs):
+    g = trace_curve(["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2), backend="dask", workers=2)
+    assert g.to_json() == graphs["lemniscate"].to_json()

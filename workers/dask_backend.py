@@ -15,6 +15,17 @@ CONNECT_TIMEOUT = "5s"
 PLUGIN = "aspect-dist-plan"
 
 
+def local_cluster(n_workers: int):
+    """A ``LocalCluster`` of single-threaded worker processes on this machine."""
+    import dask
+    from distributed import LocalCluster
+
+    # the workers' statistical profiler samples the tracking thread every 10 ms: not here
+    with dask.config.set({"distributed.worker.profile.enabled": False}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=logging.ERROR)
+
+
 class PlanPlugin(WorkerPlugin):
     """Installs a plan on a dask worker when the worker starts (or when the plugin is registered)."""
 
@@ -45,14 +56,10 @@ class DaskBackend(Backend):
         self._client = None
 
     def start(self, plan_bytes: bytes) -> None:
-        import dask
-        from distributed import Client, LocalCluster
+        from distributed import Client
 
         if self.address is None:
-            # the workers' statistical profiler samples the tracking thread every 10 ms: not here
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
-                self._cluster = LocalCluster(n_workers=self.n_workers, threads_per_worker=1, processes=True,
-                                             dashboard_address=None, silence_logs=logging.ERROR)
+            self._cluster = local_cluster(self.n_workers)
             self._client = Client(self._cluster, set_as_default=False)
         else:
             try:
