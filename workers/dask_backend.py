@@ -22,7 +22,7 @@ def local_cluster(n_workers: int):
 
     # the workers' statistical profiler samples the tracking thread every 10 ms: not here
     with dask.config.set({"distributed.worker.profile.enabled": False}):
-        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                             dashboard_address=None, silence_logs=logging.ERROR)
 
 
