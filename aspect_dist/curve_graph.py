@@ -135,8 +135,7 @@ class CurveGraph:
                 ib, jb, pb = jb, ib, pb[::-1]
             arcs[a] = [ia, jb, np.concatenate([pa, pb[1:]])]
             alive[b] = False
-            for end in (jb,):
-                ends.setdefault(end, []).append(a)
+            ends.setdefault(jb, []).append(a)
         arcs = [arc for arc, keep in zip(arcs, alive) if keep]
         used = {i for i, _, _ in arcs} | {j for _, j, _ in arcs}
         keep = [n for n in range(len(points)) if kinds[n] != "regular" or n in used]
@@ -146,7 +145,9 @@ class CurveGraph:
 
 
 def _kind(tracer, p, critical, boundary, size) -> str:
-    near = lambda S: len(S) and np.abs(S - p).max(axis=1).min() < NODE_TOL * (1 + size)  # noqa: E731
+    def near(S):
+        return len(S) and np.abs(S - p).max(axis=1).min() < NODE_TOL * (1 + size)
+
     if near(critical):
         return "singular" if _rank_deficient(tracer, p) else "critical"
     if near(boundary):
@@ -155,7 +156,7 @@ def _kind(tracer, p, critical, boundary, size) -> str:
 
 
 def _rank_deficient(tracer, p) -> bool:
-    _, J = tracer.system.compile().evaluate(p[None, :].astype(np.complex128))
+    _, J = tracer.compiled.evaluate(p[None, :].astype(np.complex128))
     s = np.linalg.svd(J[0], compute_uv=False)
     return bool(s[-1] <= RANK_TOL * max(s[0], 1.0))
 

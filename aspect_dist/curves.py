@@ -59,6 +59,7 @@ class CurveTracer:
 
     def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, options: dict):
         self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
+        self.compiled = system.compile()
         self.options = options
         self.rank = 0               # the MPI rank this process has in the solves (0 elsewhere)
         others = [v for j, v in enumerate(system.variables) if j != sweep]
