@@ -10,7 +10,7 @@ from aspect_dist.solve import SolvePlan
 from workers import make_backend
 from workers.tasks import encode_march_task, encode_plan
 
-from .solve import run_with_retries
+from .solve import on_backend, run_with_retries
 
 
 def run_march(plan: SolvePlan, Y: np.ndarray, c_from, c_to, *, backend: str = "serial", workers=None,
@@ -22,20 +22,12 @@ def run_march(plan: SolvePlan, Y: np.ndarray, c_from, c_to, *, backend: str = "s
     """
     runner = make_backend(backend, workers, scheduler)
     digest, plan_bytes = encode_plan(plan)
-    outcome = None
-    with runner:
-        runner.start(plan_bytes)
-        if runner.is_root:
-            tasks = {i: encode_march_task(digest, Y[i:i + 1], c_from[i:i + 1], c_to[i:i + 1])
-                     for i in range(len(Y))}
-            try:
-                done = run_with_retries(runner, tasks, describe=lambda i: f"branch {i}")
-                parts = [msgpack.unpackb(done[i]) for i in range(len(Y))]
-                outcome = (np.concatenate([unpack_array(p["lines"]) for p in parts]),
-                           np.concatenate([unpack_array(p["ok"]) for p in parts]))
-            except Exception as exc:          # handed to every rank, then raised there
-                outcome = exc
-    outcome = runner.share(outcome)
-    if isinstance(outcome, Exception):
-        raise outcome
-    return outcome
+
+    def work():
+        tasks = {i: encode_march_task(digest, Y[i:i + 1], c_from[i:i + 1], c_to[i:i + 1]) for i in range(len(Y))}
+        done = run_with_retries(runner, tasks, describe=lambda i: f"branch {i}")
+        parts = [msgpack.unpackb(done[i]) for i in range(len(Y))]
+        return (np.concatenate([unpack_array(p["lines"]) for p in parts]),
+                np.concatenate([unpack_array(p["ok"]) for p in parts]))
+
+    return on_backend(runner, plan_bytes, work)

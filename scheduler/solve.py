@@ -86,6 +86,23 @@ def _run_tasks(backend, digest: str, chunks: list[np.ndarray], preset: str, on_d
     return [r for i in sorted(decoded) for r in decoded[i][1]], sum(d[2] for d in decoded.values())
 
 
+def on_backend(runner, plan_bytes: bytes, work):
+    """Start ``runner`` with the plan, call ``work()`` on the scheduling process, close the
+    backend, and hand ``work``'s value — or the error it raised — to every process of the run."""
+    outcome = None
+    with runner:
+        runner.start(plan_bytes)
+        if runner.is_root:
+            try:
+                outcome = work()
+            except Exception as exc:      # handed to every process below, then raised there
+                outcome = exc
+    outcome = runner.share(outcome)
+    if isinstance(outcome, Exception):
+        raise outcome
+    return outcome
+
+
 def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None = None,
               scheduler: str | None = None, checkpoint=None, progress: bool = False) -> SolveRun:
     """Track every path of ``plan`` on ``backend``; results ordered by path number.
@@ -96,21 +113,11 @@ def run_solve(plan: SolvePlan, *, backend: str = "serial", workers: int | None =
     runner = make_backend(backend, workers, scheduler)
     digest, plan_bytes = encode_plan(plan)
     store = Checkpoint(checkpoint, digest, plan.n_paths) if checkpoint is not None else None
-    outcome = None
     try:
-        with runner:
-            runner.start(plan_bytes)
-            if runner.is_root:
-                try:
-                    outcome = _schedule(runner, plan, digest, store, progress, started)
-                except Exception as exc:      # handed to every rank below, then raised there
-                    outcome = exc
+        outcome = on_backend(runner, plan_bytes, lambda: _schedule(runner, plan, digest, store, progress, started))
     finally:
         if store:
             store.close()
-    outcome = runner.share(outcome)
-    if isinstance(outcome, Exception):
-        raise outcome
     outcome.stats["teardown_seconds"] = time.perf_counter() - started - outcome.stats["wall_seconds"]
     outcome.stats["wall_seconds"] += outcome.stats["teardown_seconds"]
     outcome.stats["rank"] = runner.rank
