@@ -19,6 +19,7 @@ and solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` by LU with partial pivoting.
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Sequence
 
 import numba
@@ -163,15 +164,24 @@ class Homotopy:
         """``(q0, dq, A)`` and the system's arrays, as the compiled tracker takes them."""
         return (self.q0, self.dq, self.patches.A) + self.system.kernel_arrays
 
+    def _with_parameters(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The system's columns at ``(X, t)``: the coordinates, then ``q0 + t dq``."""
+        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
+        return np.concatenate([X, q], axis=1)
+
+    @cached_property
+    def _absolute(self) -> CompiledSystem:
+        return self.system.absolute()
+
     def backward_error(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
         """``max_i |H_i| / Σ_terms |c| ‖X‖^deg`` row by row: the residual relative to the size the
         terms of each equation have at that scale — independent of how the equations are scaled,
         and meaningful where every term vanishes (a root at a coordinate origin)."""
         B, N = X.shape
-        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
-        F, _ = self.system.evaluate(np.concatenate([X, q], axis=1))
+        Y = self._with_parameters(X, t)
+        F, _ = self.system.evaluate(Y)
         size = np.broadcast_to(np.abs(X).max(axis=1, keepdims=True), (B, N))
-        scale, _ = self.system.absolute().evaluate(np.concatenate([size, np.abs(q)], axis=1).astype(np.complex128))
+        scale, _ = self._absolute.evaluate(np.concatenate([size, np.abs(Y[:, N:])], axis=1).astype(np.complex128))
         patch = np.abs(self.patches.residual(X)) / (1.0 + np.abs(X) @ np.abs(self.patches.A).T)
         with np.errstate(invalid="ignore", divide="ignore"):
             rel = np.abs(F) / np.maximum(scale.real, 1e-300)
@@ -180,8 +190,7 @@ class Homotopy:
     def evaluate(self, X: np.ndarray, t: np.ndarray):
         """``H (B, N)``, ``H_X (B, N, N)`` and ``H_t (B, N)`` (numpy; for diagnostics)."""
         B, N = X.shape
-        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
-        F, J = self.system.evaluate(np.concatenate([X, q], axis=1))
+        F, J = self.system.evaluate(self._with_parameters(X, t))
         k = len(self.groups)
         H = np.concatenate([F, self.patches.residual(X)], axis=1)
         HX = np.concatenate([J[:, :, :N], np.broadcast_to(self.patches.A, (B, k, N))], axis=1)

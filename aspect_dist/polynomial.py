@@ -59,9 +59,7 @@ def parse_polynomial(text: str, *, label: str = "equation", imaginary_unit: Sequ
         local[unit] = sympy.I
     try:
         return parse_expr(text, local_dict=local, transformations=_TRANSFORMATIONS, evaluate=True)
-    except (SyntaxError, TypeError, ValueError, AttributeError, sympy.SympifyError) as exc:
-        raise SystemFormatError(f"{label} is not a valid expression: {text.strip()!r}") from exc
-    except Exception as exc:  # the tokenizer raises its own error types on unbalanced input
+    except Exception as exc:  # SyntaxError, TypeError, ... and the tokenizer's own error types
         raise SystemFormatError(f"{label} is not a valid expression: {text.strip()!r}") from exc
 
 

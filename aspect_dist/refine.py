@@ -27,21 +27,16 @@ def newton_refine(system: CompiledSystem, x: np.ndarray) -> tuple[np.ndarray, np
 
     Returns the refined points and their residuals ``|F|_∞``.
     """
-    best = x.copy()
-    F, _ = system.evaluate(best)
-    best_res = max_norm(F)
+    best, best_res = x.copy(), np.full(x.shape[0], np.inf)
     cur = x.copy()
-    for _ in range(REFINE_ITERATIONS):
+    for it in range(REFINE_ITERATIONS + 1):
         F, J = system.evaluate(cur)
         res = max_norm(F)
-        better = res < best_res
+        better = (res < best_res) | (it == 0)
         best[better], best_res[better] = cur[better], res[better]
-        step = batched_solve(J, -F[:, :, None])[:, :, 0]
-        cur = np.where(np.isfinite(step), cur + step, cur)
-    F, _ = system.evaluate(cur)
-    res = max_norm(F)
-    better = res < best_res
-    best[better], best_res[better] = cur[better], res[better]
+        if it < REFINE_ITERATIONS:
+            step = batched_solve(J, -F[:, :, None])[:, :, 0]
+            cur = np.where(np.isfinite(step), cur + step, cur)
     return best, best_res
 
 
@@ -57,15 +52,16 @@ def classify(system: CompiledSystem, columns, path_numbers, X, end_status, windi
     x = np.full((B, n), np.nan, dtype=np.complex128)
     residual = np.full(B, np.nan)
     condition = np.full(B, np.inf)
+    singular = np.zeros(B, dtype=bool)
     if finite.any():
         x0 = dehomogenize(X[finite], columns)
         refined, res = newton_refine(system, x0)
         _, J = system.evaluate(refined)
         cond = condition_numbers(J)
+        singular[finite] = (cond > SINGULAR_CONDITION) | (winding[finite] > 1)
         # a singular endpoint is not moved by Newton beyond its estimate's accuracy
-        singular = (cond > SINGULAR_CONDITION) | (winding[finite] > 1)
         moved = max_norm(refined - x0) / (1 + max_norm(x0)) > 1e-4
-        revert = singular & moved
+        revert = singular[finite] & moved
         if revert.any():
             refined[revert] = x0[revert]
             res[revert] = max_norm(system.evaluate(x0[revert])[0])
@@ -73,8 +69,7 @@ def classify(system: CompiledSystem, columns, path_numbers, X, end_status, windi
     results = []
     for b in range(B):
         if finite[b]:
-            code = (ReturnCode.SINGULAR if condition[b] > SINGULAR_CONDITION or winding[b] > 1
-                    else ReturnCode.NONSINGULAR)
+            code = ReturnCode.SINGULAR if singular[b] else ReturnCode.NONSINGULAR
         elif finite_end[b] or end_status[b] == EndStatus.INFINITE:
             code = ReturnCode.AT_INFINITY
         else:

@@ -156,9 +156,10 @@ def suspect_paths(results: list[PathResult]) -> list[int]:
     """Paths to re-track with the conservative preset: the failed ones, and every path of a
     regular root that more than one path reached (one of them jumped; which one is unknown)."""
     solutions, duplicates = merge(results)
-    suspects = set(duplicates) | {r.path_number for r in results if r.return_code is ReturnCode.FAILED}
+    duplicates = set(duplicates)
+    suspects = duplicates | {r.path_number for r in results if r.return_code is ReturnCode.FAILED}
     for sol in solutions:
-        if any(p in duplicates for p in sol.paths):
+        if duplicates.intersection(sol.paths):
             suspects |= set(sol.paths)
     return sorted(suspects)
 
