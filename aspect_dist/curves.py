@@ -64,7 +64,8 @@ class CurveTracer:
         self.rank = 0               # the MPI rank this process has in the solves (0 elsewhere)
         others = [v for j, v in enumerate(system.variables) if j != sweep]
         self.others = others
-        self.slice_system = PolynomialSystem([p.as_expr() for p in system.equations], variables=others,
+        self.expressions = [p.as_expr() for p in system.equations]
+        self.slice_system = PolynomialSystem(self.expressions, variables=others,
                                              parameters=[system.variables[sweep]])
         self.rng = np.random.default_rng(options["seed"])
 
@@ -76,7 +77,7 @@ class CurveTracer:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
         n = self.system.n_equations
         vs = sympy.symbols(f"_v0:{n}")
-        P = [p.as_expr() for p in self.system.equations]
+        P = self.expressions
         J = [[sympy.diff(p, x) for x in self.others] for p in P]
         a = self.rng.normal(size=n)
         eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
@@ -93,10 +94,10 @@ class CurveTracer:
     def box_points(self) -> np.ndarray:
         """Real points where the curve meets a face of the box (step 2)."""
         found = []
-        P = [p.as_expr() for p in self.system.equations]
         for j, x in enumerate(self.system.variables):
             for bound in (self.lo[j], self.hi[j]):
-                result = self._solve(PolynomialSystem(P + [x - float(bound)], variables=self.system.variables))
+                face = self.expressions + [x - float(bound)]
+                result = self._solve(PolynomialSystem(face, variables=self.system.variables))
                 found.append(_real_points(result.solutions(), self.lo, self.hi))
         return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
 

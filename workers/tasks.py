@@ -22,6 +22,7 @@ from aspect_dist.solve import SolvePlan, track_paths
 from aspect_dist.tracker import PRESETS
 
 _PLANS: dict[str, SolvePlan] = {}
+MAX_PLANS = 16   # plans kept per worker: a long-lived worker serving many solves drops the oldest
 
 
 def encode_plan(plan: SolvePlan) -> tuple[str, bytes]:
@@ -41,6 +42,8 @@ def install_plan(plan_bytes: bytes) -> str:
         plan = SolvePlan.from_dict(msgpack.unpackb(plan_bytes))
         if plan.n_paths:
             track_paths(plan, [0])
+        if len(_PLANS) >= MAX_PLANS:
+            del _PLANS[next(iter(_PLANS))]
         _PLANS[digest] = plan
     return digest
 
@@ -69,8 +72,7 @@ def run_task(task: bytes) -> bytes:
                               "seconds": time.perf_counter() - started})
     options = None if spec["preset"] == "default" else PRESETS[spec["preset"]]
     results = track_paths(plan, unpack_array(spec["paths"]), options)
-    return msgpack.packb({"results": pack_results(results), "seconds": time.perf_counter() - started,
-                          "worker": os.getpid()})
+    return msgpack.packb({"results": pack_results(results), "seconds": time.perf_counter() - started})
 
 
 def pack_results(results: list[PathResult]) -> dict:
