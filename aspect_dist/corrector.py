@@ -23,7 +23,6 @@ def newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M,
     ``converged[l]`` says whether lane ``l`` converged, ``first[l]`` is its first relative update
     (an estimate of the predictor's error) and ``vnew[l]`` the tangent from its last Jacobian.
     """
-    eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg = kernel
     N = xp.shape[1]
     correcting = ok.copy()
     correcting[L:] = False
@@ -34,7 +33,7 @@ def newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M,
     for it in range(max_iterations):
         if not correcting.any():
             break
-        evaluate_lanes(xp, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi)
+        evaluate_lanes(xp, ts, L, N, q0, dq, kernel, ws, Yr, Yi)
         for l in range(L):
             if not correcting[l]:
                 continue

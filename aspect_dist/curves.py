@@ -4,11 +4,10 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
 
 1. *Critical points* of ``X0`` on ``Γ`` (singular points included): ``P = 0``, ``J v = 0``,
    ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
-   without expanding the determinant.  Solved from a total-degree start: measured on the
-   parabolic curve of the torus (``benchmarks/bench_curves.py``), 1600 total-degree paths took
-   24.6 s against 80.9 s for the 480 paths of the two-group ``(X, v)`` start, whose
-   linear-product start system, expanded into monomials, costs more to evaluate than it saves.
-2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j``.
+   without expanding the determinant.  Solved from a total-degree start, or, when the
+   variables fall into groups, from the multihomogeneous start of the groups and ``v``.
+2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j`` (of the variables whose faces
+   it may cross).
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
    parameter homotopies from one generic complex slice (``c`` is the parameter).
 4. *Marching* (:mod:`.marching`): from each real midpoint sample towards both ends of its
@@ -28,6 +27,7 @@ from .errors import InvalidInputError
 from .marching import MARCH_FRACTIONS, march_plan
 from .polynomial import PolynomialSystem
 from .solve import solve
+from .start_systems import bezout_number
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
@@ -57,8 +57,10 @@ def _real_points(X: np.ndarray, lo, hi) -> np.ndarray:
 class CurveTracer:
     """The sweep of one curve: its systems, solved with the given backend and seed."""
 
-    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, options: dict):
+    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, options: dict, groups=None, faces=None):
         self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
+        self.groups = groups            # variable groups (names), or None for total-degree starts
+        self.faces = range(system.n_variables) if faces is None else faces
         self.compiled = system.compile()
         self.options = options
         self.rank = 0               # the MPI rank this process has in the solves (0 elsewhere)
@@ -73,18 +75,48 @@ class CurveTracer:
         """Points ``(c, Y)`` with the sweep coordinate put back in its place."""
         return np.insert(Y, self.sweep, c, axis=1)
 
-    def critical_points(self) -> np.ndarray:
-        """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
+    def critical_system(self) -> tuple[PolynomialSystem, list[str]]:
+        """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``."""
         n = self.system.n_equations
         vs = sympy.symbols(f"_v0:{n}")
         P = self.expressions
         J = [[sympy.diff(p, x) for x in self.others] for p in P]
-        a = self.rng.normal(size=n)
+        a = np.random.default_rng(self.options["seed"]).normal(size=n)
         eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
         eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
-        variables = list(self.system.variables) + list(vs)
-        result = self._solve(PolynomialSystem(eqs, variables=variables))
-        return _real_points(result.solutions()[:, :n + 1], self.lo, self.hi)
+        return PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)), [str(v) for v in vs]
+
+    def critical_points(self) -> np.ndarray:
+        """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
+        system, vs = self.critical_system()
+        result = self._solve(system, **self._start(extra=vs))
+        return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
+
+    def path_estimate(self) -> int:
+        """Start paths of the critical, face and generic slice solves (the parameter homotopies
+        of the slices then take one path per finite solution of the generic slice)."""
+        def paths(system, extra=()):
+            start = self._start(extra)
+            if not start:
+                return int(np.prod(system.degrees(), dtype=object))
+            names = system.variable_names
+            groups = [[names.index(v) for v in g] for g in start["variable_groups"]]
+            return bezout_number(system.multidegrees(groups), [len(g) for g in groups])
+
+        def hyperplane(j):
+            x = self.system.variables[j]
+            return PolynomialSystem(self.expressions + [x - sympy.Rational(1, 3)], variables=self.system.variables)
+
+        critical, vs = self.critical_system()
+        return (paths(critical, vs) + sum(2 * paths(hyperplane(j)) for j in self.faces)
+                + paths(hyperplane(self.sweep)))
+
+    def _start(self, extra=(), without=None) -> dict:
+        """Start-system arguments of a solve over the variables (less ``without``) and ``extra``."""
+        if self.groups is None:
+            return {}
+        groups = [[v for v in g if v != without] for g in self.groups] + ([list(extra)] if extra else [])
+        return dict(start_system="multihomogeneous", variable_groups=[g for g in groups if g])
 
     def _solve(self, system, **kwargs):
         result = solve(system, **self.options, **kwargs)
@@ -94,17 +126,19 @@ class CurveTracer:
     def box_points(self) -> np.ndarray:
         """Real points where the curve meets a face of the box (step 2)."""
         found = []
-        for j, x in enumerate(self.system.variables):
+        for j in self.faces:
+            x = self.system.variables[j]
             for bound in (self.lo[j], self.hi[j]):
                 face = self.expressions + [x - float(bound)]
-                result = self._solve(PolynomialSystem(face, variables=self.system.variables))
+                result = self._solve(PolynomialSystem(face, variables=self.system.variables), **self._start())
                 found.append(_real_points(result.solutions(), self.lo, self.hi))
         return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
 
     def slices(self, values: np.ndarray) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
         c_star = complex(self.rng.normal(), self.rng.normal())
-        generic = self._solve(self.slice_system, parameters=[c_star])
+        generic = self._solve(self.slice_system, parameters=[c_star],
+                              **self._start(without=str(self.system.variables[self.sweep])))
         start = generic.solutions(only_nonsingular=True)
         out = []
         for c in values:
@@ -131,8 +165,21 @@ class CurveTracer:
         return np.insert(lines, self.sweep, values, axis=2), ok
 
 
-def trace_curve(equations, variables, box, *, direction=None, backend: str = "serial", workers=None,
-                scheduler: str | None = None, seed: int = 0) -> CurveGraph:
+def path_estimate(equations, variables, groups=None, faces=None, direction=None) -> int:
+    """How many start paths :func:`trace_curve` will track before the slices' parameter
+    homotopies (same arguments; a box is not needed)."""
+    system = PolynomialSystem(equations, variables=variables)
+    names = system.variable_names
+    sweep = 0 if direction is None else names.index(str(direction))
+    face_indices = None if faces is None else [names.index(str(v)) for v in faces]
+    groups = None if groups is None else [[str(v) for v in g] for g in groups]
+    m = system.n_variables
+    tracer = CurveTracer(system, np.zeros(m), np.ones(m), sweep, {"seed": 0}, groups, face_indices)
+    return tracer.path_estimate()
+
+
+def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, backend: str = "serial",
+                workers=None, scheduler: str | None = None, seed: int = 0) -> CurveGraph:
     """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
 
     Args:
@@ -140,6 +187,10 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
         variables: the ``n + 1`` unknowns (names or Symbols).
         box: ``(lo, hi)``, each a number or one number per variable.
         direction: the sweep coordinate (a variable name or index; default the first).
+        groups: a partition of the variables (names) for multihomogeneous start systems, where
+            the equations have lower degrees in groups of variables; default total degree.
+        faces: the variables (names) whose box faces the curve may cross; default all.  Leave
+            out those the curve is known to stay strictly inside (saves their solves).
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every polynomial
             solve and every branch's march of the trace runs there.
 
@@ -163,10 +214,20 @@ def trace_curve(equations, variables, box, *, direction=None, backend: str = "se
         sweep = names.index(str(direction))
     else:
         raise InvalidInputError(f"direction: expected one of {', '.join(names)}, got {direction!r}")
+    if groups is not None:
+        groups = [[str(v) for v in g] for g in groups]
+        if sorted(v for g in groups for v in g) != sorted(names) or not all(groups):
+            raise InvalidInputError(f"groups: expected a partition of {', '.join(names)}, got {groups!r}")
+    face_indices = None
+    if faces is not None:
+        unknown = [str(v) for v in faces if str(v) not in names]
+        if unknown:
+            raise InvalidInputError(f"faces: {', '.join(unknown)} not among the variables {', '.join(names)}")
+        face_indices = [names.index(str(v)) for v in faces]
     from workers import session
 
     with session(backend, workers, scheduler) as options:
-        tracer = CurveTracer(system, lo, hi, sweep, dict(options, seed=seed))
+        tracer = CurveTracer(system, lo, hi, sweep, dict(options, seed=seed), groups, face_indices)
         critical = tracer.critical_points()
         boundary = tracer.box_points()
         breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])

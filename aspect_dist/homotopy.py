@@ -92,11 +92,58 @@ def _solve_inplace(M, R):
 
 
 @numba.njit(cache=True, nogil=True)
-def evaluate_lanes(xs, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi):
-    """Evaluate ``P`` and its Jacobian at the lanes' points ``xs[l] (N,)`` and ``t = ts[l]``.
+def _add_start_products(xs, ts, L, N, forms, counts, gamma, ws):
+    """Add ``γ (1 - t) G(X)`` to the lanes' values and ``X``-Jacobians and ``-γ G(X)`` to their
+    ``t`` column (column ``N``), where ``G_i = ∏_k forms[i, k] · X`` (``counts[i]`` factors).
 
-    The parameter columns get ``q0 + t dq``; results stay in the workspace ``ws``.
+    Each partial derivative is a sum of prefix times suffix products: no division by a factor
+    that may vanish.
     """
+    Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
+    F = forms.shape[1]
+    values = np.empty(F, dtype=np.complex128)
+    prefix = np.empty(F + 1, dtype=np.complex128)
+    suffix = np.empty(F + 1, dtype=np.complex128)
+    g0 = gamma[0]
+    for l in range(L):
+        scale = g0 * (1.0 - ts[l])
+        for i in range(counts.size):
+            c = counts[i]
+            for k in range(c):
+                acc = 0.0j
+                for j in range(N):
+                    acc += forms[i, k, j] * xs[l, j]
+                values[k] = acc
+            prefix[0] = 1.0
+            for k in range(c):
+                prefix[k + 1] = prefix[k] * values[k]
+            suffix[c] = 1.0
+            for k in range(c - 1, -1, -1):
+                suffix[k] = suffix[k + 1] * values[k]
+            v = scale * prefix[c]
+            Fr[i, l] += v.real
+            Fi[i, l] += v.imag
+            w = -g0 * prefix[c]
+            Jr[i, N, l] += w.real
+            Ji[i, N, l] += w.imag
+            for k in range(c):
+                d = scale * prefix[k] * suffix[k + 1]
+                for j in range(N):
+                    a = forms[i, k, j]
+                    if a != 0.0:
+                        e = d * a
+                        Jr[i, j, l] += e.real
+                        Ji[i, j, l] += e.imag
+
+
+@numba.njit(cache=True, nogil=True)
+def evaluate_lanes(xs, ts, L, N, q0, dq, kernel, ws, Yr, Yi):
+    """Evaluate the homotopy and its Jacobian at the lanes' points ``xs[l] (N,)`` and ``t = ts[l]``.
+
+    ``kernel`` holds the term arrays of ``P`` (its parameter columns get ``q0 + t dq``), then the
+    product-form start system, if any (:func:`_add_start_products`).  Results stay in ``ws``.
+    """
+    eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, start_forms, start_counts, start_gamma = kernel
     P = q0.size
     for l in range(L):
         for j in range(N):
@@ -107,6 +154,8 @@ def evaluate_lanes(xs, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars
             Yr[N + p, l] = q.real
             Yi[N + p, l] = q.imag
     evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
+    if start_forms.shape[1]:
+        _add_start_products(xs, ts, L, N, start_forms, start_counts, start_gamma, ws)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -139,7 +188,8 @@ def lane_newton_tangent(ws, l, x, dq, A, M, R):
 
 
 class Homotopy:
-    """``H(X, t) = [P(X, q0 + t dq); a_g · X_g - 1]`` on ``N = n + k`` homogeneous coordinates.
+    """``H(X, t) = [P(X, q0 + t dq) + γ (1 - t) G(X); a_g · X_g - 1]`` on ``N = n + k`` homogeneous
+    coordinates, where ``G`` is an optional start system in product form.
 
     Args:
         system: ``n`` equations; columns are the ``N`` coordinates, then the ``len(q0)`` parameters.
@@ -147,9 +197,12 @@ class Homotopy:
         groups: the variable groups (each has a homogenizing coordinate ``n + g``).
         q0, dq: the parameter line.
         rng: draws the random patches.
+        start_forms, start_counts, gamma: ``G_i = ∏_{k < counts[i]} forms[i, k] · X`` (then the
+            only parameter must be ``t`` itself: ``q0 = 0``, ``dq = 1``).
     """
 
-    def __init__(self, system: CompiledSystem, n: int, groups, q0, dq, rng: np.random.Generator):
+    def __init__(self, system: CompiledSystem, n: int, groups, q0, dq, rng: np.random.Generator,
+                 start_forms=None, start_counts=None, gamma: complex = 1.0):
         self.system = system
         self.n = n
         self.groups = [list(g) for g in groups]
@@ -158,11 +211,34 @@ class Homotopy:
         self.patches = Patches(self.columns, self.n_coords, rng)
         self.q0 = np.asarray(q0, dtype=np.complex128)
         self.dq = np.asarray(dq, dtype=np.complex128)
+        m = system.n_equations
+        self.start_forms = (np.zeros((m, 0, self.n_coords), np.complex128) if start_forms is None
+                            else np.asarray(start_forms, dtype=np.complex128))
+        self.start_counts = (np.zeros(m, np.int64) if start_counts is None
+                             else np.asarray(start_counts, dtype=np.int64))
+        self.gamma = np.array([gamma], dtype=np.complex128)
 
     @property
     def kernel_arguments(self) -> tuple:
-        """``(q0, dq, A)`` and the system's arrays, as the compiled tracker takes them."""
-        return (self.q0, self.dq, self.patches.A) + self.system.kernel_arrays
+        """``(q0, dq, A)``, the product-form start and the system's arrays, as the compiled
+        tracker takes them."""
+        return ((self.q0, self.dq, self.patches.A, self.start_forms, self.start_counts, self.gamma)
+                + self.system.kernel_arrays)
+
+    def _start_part(self, X: np.ndarray):
+        """``G (B, n)`` and ``G_X (B, n, N)`` of the product-form start (zeros without one)."""
+        B, N = X.shape
+        G = np.zeros((B, len(self.start_counts)), dtype=np.complex128)
+        GX = np.zeros((B, len(self.start_counts), N), dtype=np.complex128)
+        for i, c in enumerate(self.start_counts):
+            if not c:
+                continue
+            values = X @ self.start_forms[i, :c].T                 # (B, c)
+            G[:, i] = values.prod(axis=1)
+            for k in range(c):
+                others = np.delete(values, k, axis=1).prod(axis=1)
+                GX[:, i] += others[:, None] * self.start_forms[i, k][None, :]
+        return G, GX
 
     def _with_parameters(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The system's columns at ``(X, t)``: the coordinates, then ``q0 + t dq``."""
@@ -190,23 +266,38 @@ class Homotopy:
     def evaluate(self, X: np.ndarray, t: np.ndarray):
         """``H (B, N)``, ``H_X (B, N, N)`` and ``H_t (B, N)`` (numpy; for diagnostics)."""
         B, N = X.shape
+        t = np.asarray(t, dtype=np.complex128)
         F, J = self.system.evaluate(self._with_parameters(X, t))
+        G, GX = self._start_part(X)
+        s = self.gamma[0] * (1 - t)
+        F = F + s[:, None] * G
+        FX = J[:, :, :N] + s[:, None, None] * GX
+        Ft = np.einsum("bip,p->bi", J[:, :, N:], self.dq) - self.gamma[0] * G
         k = len(self.groups)
         H = np.concatenate([F, self.patches.residual(X)], axis=1)
-        HX = np.concatenate([J[:, :, :N], np.broadcast_to(self.patches.A, (B, k, N))], axis=1)
-        Ht = np.concatenate([np.einsum("bip,p->bi", J[:, :, N:], self.dq), np.zeros((B, k))], axis=1)
+        HX = np.concatenate([FX, np.broadcast_to(self.patches.A, (B, k, N))], axis=1)
+        Ht = np.concatenate([Ft, np.zeros((B, k))], axis=1)
         return H, HX, Ht
 
 
 def straight_line(target: CompiledSystem, start, gamma: complex, rng: np.random.Generator) -> Homotopy:
-    """``(1 - t) γ G + t F`` as one system in ``(X, t)``.
+    """``(1 - t) γ G + t F`` in ``(X, t)``.
+
+    A start system with ``product_forms()`` (a linear-product system) is evaluated as products
+    of its linear forms; any other is expanded into terms (``compiled()``) and joins ``t F`` as
+    one system.
 
     Args:
         target: the homogenized target system (columns: the ``n + k`` coordinates only).
         start: a start system on the same coordinates (``compiled()``, ``n``, ``groups``).
     """
-    G = start.compiled()
     gamma = complex(gamma)
+    if hasattr(start, "product_forms"):
+        with_t = np.hstack([target.exponents, np.ones((len(target.exponents), 1), np.int64)])
+        system = CompiledSystem(with_t, target.coefficients, target.equation_starts, target.n_variables)
+        forms, counts = start.product_forms()
+        return Homotopy(system, start.n, start.groups, [0.0], [1.0], rng, forms, counts, gamma)
+    G = start.compiled()
     exps, coefs, starts = [], [], [0]
     for i in range(target.n_equations):
         fe = target.exponents[target.equation_starts[i]:target.equation_starts[i + 1]]

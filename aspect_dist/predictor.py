@@ -40,9 +40,8 @@ def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi,
     """Predict ``xp[l] ≈ X(τ_l + hh_l)`` for the lanes ``l < L`` (local error ``O(h^5)``).
 
     ``vs`` holds the tangents ``dX/dt`` at ``xs``; ``ok[l]`` becomes False where a stage met a
-    singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the system's arrays.
+    singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the homotopy's arrays.
     """
-    eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg = kernel
     N = xs.shape[1]
     for l in range(L):
         ok[l] = True
@@ -55,7 +54,7 @@ def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi,
             for j in range(N):
                 Ys[l, j] = xs[l, j] + (c * hh[l]) * K[s, l, j]
             ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + c * hh[l])
-        evaluate_lanes(Ys, ts, L, N, q0, dq, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws, Yr, Yi)
+        evaluate_lanes(Ys, ts, L, N, q0, dq, kernel, ws, Yr, Yi)
         for l in range(L):
             if ok[l]:
                 if lane_newton_tangent(ws, l, Ys[l], dq, A, M, R):

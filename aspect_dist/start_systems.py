@@ -16,7 +16,6 @@ groups, as in the multilocal event systems of the paper's App. A.2, B.2).
 
 from __future__ import annotations
 
-import itertools
 from typing import Sequence
 
 import numpy as np
@@ -28,6 +27,21 @@ from .evaluation import CompiledSystem
 def group_columns(groups: Sequence[Sequence[int]], n: int) -> list[np.ndarray]:
     """Homogeneous coordinates of each group: its variables, then its column ``n + g``."""
     return [np.array(list(g) + [n + j], dtype=np.int64) for j, g in enumerate(groups)]
+
+
+def bezout_number(multidegrees: np.ndarray, sizes: Sequence[int]) -> int:
+    """The multi-homogeneous Bézout number: the coefficient of ``∏ α_g^{|g|}`` in
+    ``∏_i Σ_g D[i, g] α_g`` (counted equation by equation over the groups' remaining sizes)."""
+    counts = {tuple(sizes): 1}
+    for row in np.asarray(multidegrees, dtype=np.int64):
+        after: dict = {}
+        for left, ways in counts.items():
+            for g, d in enumerate(row):
+                if d and left[g]:
+                    key = left[:g] + (left[g] - 1,) + left[g + 1:]
+                    after[key] = after.get(key, 0) + ways * int(d)
+        counts = after
+    return counts.get((0,) * len(sizes), 0)
 
 
 class TotalDegreeStart:
@@ -94,14 +108,23 @@ class MultiHomogeneousStart:
         self.n_paths = len(self._choices)
 
     def _enumerate_choices(self) -> list[tuple[tuple[int, int], ...]]:
+        """Every (group, factor) pick per equation with group ``g`` picked ``|g|`` times, in
+        lexicographic order (only feasible partial picks are extended)."""
         sizes = [len(g) for g in self.groups]
         choices = []
-        for assignment in itertools.product(range(len(self.groups)), repeat=self.n):
-            if [assignment.count(g) for g in range(len(self.groups))] != sizes:
-                continue
-            ranges = [range(self.D[i, assignment[i]]) for i in range(self.n)]
-            for factors in itertools.product(*ranges):
-                choices.append(tuple(zip(assignment, factors)))
+
+        def extend(i, left, picked):
+            if i == self.n:
+                choices.append(tuple(picked))
+                return
+            for g in range(len(sizes)):
+                if left[g] and self.D[i, g]:
+                    left[g] -= 1
+                    for factor in range(self.D[i, g]):
+                        extend(i + 1, left, picked + [(g, factor)])
+                    left[g] += 1
+
+        extend(0, list(sizes), [])
         return choices
 
     def solutions(self, indices: np.ndarray) -> np.ndarray:
@@ -116,6 +139,20 @@ class MultiHomogeneousStart:
                 X[row, cols[:-1]] = x
                 X[row, cols[-1]] = 1.0
         return X
+
+    def product_forms(self) -> tuple[np.ndarray, np.ndarray]:
+        """The linear forms as rows over all ``n + k`` coordinates: ``forms (n, F, n + k)`` (zero
+        padded) and ``counts (n,)``, so that ``G_i = ∏_{f < counts[i]} forms[i, f] · X``."""
+        N = self.n + len(self.groups)
+        counts = self.D.sum(axis=1)
+        forms = np.zeros((self.n, max(int(counts.max()), 1), N), dtype=np.complex128)
+        for i in range(self.n):
+            f = 0
+            for g, cols in enumerate(self.columns):
+                for form in self.forms[i][g]:
+                    forms[i, f, cols] = form
+                    f += 1
+        return forms, counts
 
     def compiled(self) -> CompiledSystem:
         """The products of linear forms expanded into monomials of the homogeneous coordinates."""

@@ -1,0 +1,192 @@
+"""The curves of visual events of an implicit surface, as polynomial systems (Sect. 2, App. B).
+
+Every event is a real curve ``Ω`` of ``n`` equations in ``n + 1`` unknowns, traced by
+:func:`~aspect_dist.curves.trace_curve`; its points give the surface points ``Γ`` and the viewing
+direction ``V`` of the event (the view sphere curve ``Δ``).
+
+The line through ``X`` along ``V`` meets the surface where ``f(s) = F(X + sV) = Σ_k c_k s^k``
+vanishes, with ``c_k = D^k F(X)[V, ..., V] / k!``.  Every event is a contact condition on ``f``:
+
+* *parabolic* (eq. 12 with ``F = 0``): ``Γ`` in ``R^3``; ``V`` is the single asymptotic direction
+  (eq. 11: ``c_1 = c_2 = 0``), computed at each point → lip and beak-to-beak;
+* *flecnodal* (eq. 13): ``c_0 = c_1 = c_2 = c_3 = 0`` — four-point contact — with ``V · V = 1``,
+  in ``(X, V) ∈ R^6`` → swallowtail;
+* *tangent crossing* (eq. 15): ``X_2 = X_1 + μV``; ``c_0 = c_1 = 0`` and ``μ`` a double root of
+  ``g(s) = f(s) / s^2`` (``F(X_2) = 0`` and ``V · N_2 = 0``), and ``N_1 ∥ N_2``, i.e.
+  ``det(N_1, N_2, V) = 0`` — written ``det(N_1, ∇F[X_1, X_2], V) = 0`` with the divided
+  difference ``∇F[X_1, X_2] = (N_2 - N_1) / μ``;
+* *cusp crossing* (eq. 16): ``c_0 = c_1 = c_2 = 0`` (``V`` asymptotic at ``X_1``) and ``μ`` a
+  double root of ``f(s) / s^3``;
+* *triple point* (eq. 14): ``c_0 = c_1 = 0`` and ``g`` with double roots at ``μ`` and ``ν``,
+  written with the divided differences ``g[μ], g[μ,μ], g[μ,μ,ν], g[μ,μ,ν,ν]``.
+
+Dividing ``f`` by the powers of ``s`` and the conditions at ``μ, ν`` by ``ν - μ`` (divided
+differences) removes the excess components ``X_1 = X_2`` and ``X_2 = X_3`` from the equations
+themselves.  What remains on ``μ = 0`` is removed by the saturation ``μ w = 1``; a genuine event
+curve that approaches ``μ = 0`` leaves the box through ``|w| = W``, so the contact points of every
+traced point stay at least ``1 / W`` apart.
+
+Counting intersections with the line gives the degrees where an event is possible at all:
+contact of order 4 (flecnodal), 2 + 2 (tangent crossing), 3 + 2 (cusp crossing) and 2 + 2 + 2
+(triple point) exceeds the degree ``d`` of ``F`` unless the line lies in the surface, which a
+bounded surface cannot contain; so they need ``d >= 4, 4, 5`` and ``6`` (:data:`MINIMUM_DEGREE`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from math import comb
+
+import numpy as np
+import sympy
+
+from .errors import InvalidInputError
+from .surfaces import XYZ, ImplicitSurface
+
+EVENT_CURVES = ("parabolic", "flecnodal", "tangent_crossing", "cusp_crossing", "triple_point")
+# the visual events of Kergosien's catalogue, by the curve that carries them
+EVENT_KINDS = {"parabolic": ("lip", "beak_to_beak"), "flecnodal": ("swallowtail",),
+               "tangent_crossing": ("tangent_crossing",), "cusp_crossing": ("cusp_crossing",),
+               "triple_point": ("triple_point",)}
+# the smallest degree of a surface (containing no line) with the event
+MINIMUM_DEGREE = {"parabolic": 2, "flecnodal": 4, "tangent_crossing": 4, "cusp_crossing": 5, "triple_point": 6}
+V_SYMBOLS = sympy.symbols("a b c")
+MIN_SEPARATION = 1e-3      # the closest contact points of a traced multilocal event, over the box size
+V_BOX = 1.0 + 1e-2         # the box of a unit direction's coordinates
+
+
+@dataclass
+class EventCurve:
+    """The system ``Ω`` of one event curve, and how to read its points.
+
+    Attributes:
+        name: one of :data:`EVENT_CURVES`.
+        equations, variables: ``n`` polynomials in ``n + 1`` sympy symbols.
+        groups: the variable groups (names) of the multihomogeneous start systems.
+        lo, hi: the box to trace in.
+        faces: the variables whose box faces the curve may cross (elsewhere it stays inside).
+        n_points: contact points per traced point (1 for a local event).
+    """
+
+    name: str
+    equations: list
+    variables: list
+    groups: list
+    lo: np.ndarray
+    hi: np.ndarray
+    faces: list = field(default_factory=list)
+    n_points: int = 1
+
+    def contacts(self, P: np.ndarray) -> list[np.ndarray]:
+        """The contact points ``X_1 = X, X_2 = X + μV, ...`` of traced points ``P (K, n + 1)``."""
+        X1 = P[:, :3]
+        if self.n_points == 1:
+            return [X1]
+        V = P[:, 3:6]
+        return [X1] + [X1 + P[:, 6 + i, None] * V for i in range(self.n_points - 1)]
+
+    def directions(self, P: np.ndarray) -> np.ndarray:
+        """Unit viewing directions at traced points (not for the parabolic curve, whose ``V`` is
+        computed from ``X``)."""
+        V = P[:, 3:6]
+        return V / np.linalg.norm(V, axis=1, keepdims=True)
+
+
+def line_coefficients(F, X=XYZ, V=V_SYMBOLS) -> list:
+    """``c_0, ..., c_d`` of ``F(X + sV) = Σ c_k s^k``: ``c_k = D^k F(X)[V]^k / k!``."""
+    s = sympy.Symbol("_s")
+    f = sympy.Poly(sympy.expand(F.subs({x: x + s * v for x, v in zip(X, V)}, simultaneous=True)), s)
+    return [sympy.expand(f.coeff_monomial(s ** k)) for k in range(f.degree() + 1)]
+
+
+def parabolic_equation(F, X=XYZ) -> sympy.Expr:
+    """Eq. (12): the parabolic curves are ``F = 0`` and this polynomial ``= 0``."""
+    x, y, z = X
+    Fx, Fy, Fz = (sympy.diff(F, v) for v in X)
+    Fxx, Fyy, Fzz = sympy.diff(F, x, 2), sympy.diff(F, y, 2), sympy.diff(F, z, 2)
+    Fxy, Fxz, Fyz = sympy.diff(F, x, y), sympy.diff(F, x, z), sympy.diff(F, y, z)
+    return sympy.expand(Fx ** 2 * (Fyy * Fzz - Fyz ** 2) + Fy ** 2 * (Fxx * Fzz - Fxz ** 2)
+                        + Fz ** 2 * (Fxx * Fyy - Fxy ** 2) + 2 * Fx * Fy * (Fxz * Fyz - Fzz * Fxy)
+                        + 2 * Fy * Fz * (Fxy * Fxz - Fxx * Fyz) + 2 * Fx * Fz * (Fxy * Fyz - Fyy * Fxz))
+
+
+def divided_difference(coefficients, points) -> sympy.Expr:
+    """``g[p_0, ..., p_k]`` of ``g(s) = Σ_j a_j s^j`` at the multiset ``points`` (symbols): the
+    divided difference of ``s^j`` is the complete homogeneous polynomial ``h_{j-k}(points)``, a
+    polynomial even where points coincide."""
+    distinct = sorted(set(points), key=str)
+    mult = [points.count(p) for p in distinct]
+    k = len(points) - 1
+
+    def h(m):
+        # Σ over exponents e_i summing to m of Π C(e_i + mult_i - 1, mult_i - 1) p_i^e_i
+        total = 0
+        for split in _compositions(m, len(distinct)):
+            term = 1
+            for p, e, r in zip(distinct, split, mult):
+                term *= comb(e + r - 1, r - 1) * p ** e
+            total += term
+        return total
+
+    return sympy.expand(sum(a * h(j - k) for j, a in enumerate(coefficients) if j >= k))
+
+
+def _compositions(m: int, parts: int):
+    if parts == 1:
+        yield (m,)
+        return
+    for first in range(m + 1):
+        for rest in _compositions(m - first, parts - 1):
+            yield (first,) + rest
+
+
+def event_curve(surface: ImplicitSurface, name: str) -> EventCurve:
+    """The system of the event curve ``name`` of ``surface`` (see the module's description)."""
+    F, (lo, hi) = surface.F, surface.box
+    boxed = not surface.bounded
+    X, V = list(XYZ), list(V_SYMBOLS)
+    xyz_faces = [str(v) for v in X] if boxed else []
+    if name == "parabolic":
+        return EventCurve(name, [F, parabolic_equation(F)], X, [[str(v) for v in X]], lo.copy(), hi.copy(),
+                          xyz_faces)
+    c = line_coefficients(F)
+    unit = sum(v ** 2 for v in V) - 1
+    vlo, vhi = np.full(3, -V_BOX), np.full(3, V_BOX)
+    if name == "flecnodal":
+        return EventCurve(name, c[:4] + [unit], X + V, [[str(v) for v in X], [str(v) for v in V]],
+                          np.concatenate([lo, vlo]), np.concatenate([hi, vhi]), xyz_faces)
+    size = float(np.linalg.norm(hi - lo))
+    W = 1.0 / (MIN_SEPARATION * size)
+    mu, w = sympy.symbols("mu w")
+    if name == "tangent_crossing":
+        g = c[2:]
+        N1 = [sympy.diff(F, v) for v in X]
+        DN = []
+        for n in N1:
+            e = line_coefficients(n)
+            DN.append(divided_difference(e, [0, mu]) if len(e) > 1 else sympy.Integer(0))
+        det = sympy.expand(sympy.Matrix([N1, DN, V]).det())
+        equations = [c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]), det, unit,
+                     mu * w - 1]
+    elif name == "cusp_crossing":
+        h = c[3:]
+        equations = [c[0], c[1], c[2], divided_difference(h, [mu]), divided_difference(h, [mu, mu]), unit,
+                     mu * w - 1]
+    elif name == "triple_point":
+        nu, u = sympy.symbols("nu u")
+        g = c[2:]
+        equations = [c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]),
+                     divided_difference(g, [mu, mu, nu]), divided_difference(g, [mu, mu, nu, nu]), unit,
+                     mu * w - 1, nu * u - 1]
+        variables = X + V + [mu, nu, w, u]
+        groups = [[str(v) for v in X], [str(v) for v in V], ["mu"], ["nu"], ["w"], ["u"]]
+        R = 1.01 * size
+        return EventCurve(name, equations, variables, groups,
+                          np.concatenate([lo, vlo, [-R, -R, -W, -W]]), np.concatenate([hi, vhi, [R, R, W, W]]),
+                          xyz_faces + (["mu", "nu"] if boxed else []) + ["w", "u"], n_points=3)
+    else:
+        raise InvalidInputError(f"kinds: expected event curves among {', '.join(EVENT_CURVES)}, got {name!r}")
+    R = 1.01 * size
+    return EventCurve(name, equations, X + V + [mu, w], [[str(v) for v in X], [str(v) for v in V], ["mu"], ["w"]],
+                      np.concatenate([lo, vlo, [-R, -W]]), np.concatenate([hi, vhi, [R, W]]),
+                      xyz_faces + (["mu"] if boxed else []) + ["w"], n_points=2)
