@@ -73,7 +73,48 @@ def build_parser() -> argparse.ArgumentParser:
     curve.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
     curve.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     curve.add_argument("--json", metavar="OUT", default=None, help="write the graph as JSON ('-': stdout)")
+
+    events = sub.add_parser("events", help="trace the visual events of a surface",
+                            description="Trace every visual event curve of a smooth algebraic surface, on "
+                            "the surface and on the view sphere (Sect. 2, 3.1; App. B).")
+    events.add_argument("surface", metavar="SURFACE",
+                        help="an implicit polynomial in x, y, z, a built-in surface name (e.g. torus) or a "
+                        "JSON file {\"implicit\": F, \"box\": [LO, HI]}")
+    events.add_argument("--out", required=True, metavar="DIR", help="write DIR/events.json and DIR/events.png")
+    events.add_argument("--box", nargs=2, type=float, default=None, metavar=("LO", "HI"),
+                        help="study the surface inside [LO, HI]^3 (needed when it is not bounded)")
+    events.add_argument("--kinds", default=None,
+                        help="the event curves to trace, comma separated (default all: parabolic, flecnodal, "
+                        "tangent_crossing, cusp_crossing, triple_point)")
+    events.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves run")
+    events.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
+    events.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
+    events.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     return parser
+
+
+def load_surface(text: str, box=None, seed: int = 0):
+    """A surface from the command line: a built-in name, a JSON file, or an implicit polynomial."""
+    from .examples import SURFACES, example_surface
+    from .surfaces import ImplicitSurface
+
+    if text in SURFACES:
+        if box is None:
+            return example_surface(text, seed)
+        return ImplicitSurface(SURFACES[text][0], box=box, name=text, seed=seed)
+    path = Path(text)
+    if text.endswith(".json"):
+        try:
+            spec = json.loads(path.read_text())
+        except OSError as exc:
+            raise InvalidInputError(f"SURFACE: cannot read {text!r}: {exc.strerror}") from None
+        except json.JSONDecodeError as exc:
+            raise InvalidInputError(f"SURFACE: {text!r} is not valid JSON ({exc.msg}, line {exc.lineno})") from None
+        if not isinstance(spec, dict) or not isinstance(spec.get("implicit"), str):
+            raise InvalidInputError(f"SURFACE: {text!r} must hold an object with an \"implicit\" polynomial")
+        return ImplicitSurface(spec["implicit"], box=box if box is not None else spec.get("box"),
+                               name=spec.get("name", path.stem), seed=seed)
+    return ImplicitSurface(text, box=box, seed=seed)
 
 
 def _load_system(file: str):
@@ -144,6 +185,34 @@ def _curve(args) -> int:
     return 0
 
 
+def _events(args) -> int:
+    from .figures import events_figure
+    from .visual_events import events_to_json, visual_events
+
+    surface = load_surface(args.surface, None if args.box is None else tuple(args.box), args.seed)
+    kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"--out: cannot create {args.out!r}: {exc.strerror}") from None
+    stats: dict = {}
+    started = time.perf_counter()
+    events = visual_events(surface, kinds=kinds, backend=args.backend, workers=args.workers,
+                           scheduler=args.scheduler, seed=args.seed, stats=stats,
+                           report=lambda line: print(line, file=sys.stderr, flush=True))
+    if stats.get("rank", 0) != 0:           # an MPI worker rank: rank 0 reports
+        return 0
+    (out / "events.json").write_text(events_to_json(surface, events) + "\n")
+    figure = events_figure(surface, events, out / "events.png")
+    counts: dict = {}
+    for e in events:
+        counts[e.kind] = counts.get(e.kind, 0) + 1
+    print(f"{surface.name}: {len(events)} event arcs ({', '.join(f'{n} {k}' for k, n in counts.items()) or 'none'}) "
+          f"in {time.perf_counter() - started:.1f} s; wrote {out / 'events.json'} and {figure}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -152,6 +221,8 @@ def main(argv=None) -> int:
             return _solve(args)
         if args.command == "curve":
             return _curve(args)
+        if args.command == "events":
+            return _events(args)
     except AspectDistError as exc:
         print(f"aspect-dist: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -64,6 +64,8 @@ class CurveTracer:
         self.compiled = system.compile()
         self.options = options
         self.rank = 0               # the MPI rank this process has in the solves (0 elsewhere)
+        self.paths = 0              # paths tracked by the solves so far
+        self.branches = 0           # branches marched so far
         others = [v for j, v in enumerate(system.variables) if j != sweep]
         self.others = others
         self.expressions = [p.as_expr() for p in system.equations]
@@ -121,6 +123,7 @@ class CurveTracer:
     def _solve(self, system, **kwargs):
         result = solve(system, **self.options, **kwargs)
         self.rank = result.stats.get("rank", 0)
+        self.paths += result.n_paths
         return result
 
     def box_points(self) -> np.ndarray:
@@ -158,6 +161,7 @@ class CurveTracer:
 
         plan = march_plan(self.slice_system, self.options["seed"])
         c_from, c_to = np.asarray(c_from, dtype=float), np.asarray(c_to, dtype=float)
+        self.branches += len(starts)
         lines, ok = run_march(plan, np.delete(starts, self.sweep, axis=1), c_from, c_to,
                               backend=self.options["backend"], workers=self.options["workers"],
                               scheduler=self.options["scheduler"])
@@ -238,4 +242,5 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         at_mids = tracer.slices(mids)
         graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
     graph.rank = tracer.rank
+    graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(critical)}
     return graph

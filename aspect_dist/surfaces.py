@@ -127,6 +127,7 @@ class ImplicitSurface:
                     continue
             values = [abs(complex(p.eval(tuple(X)))) / _size(p, X) for p in funcs if not p.is_zero]
             if max(values) < SINGULAR_TOL:
+                X = np.where(np.abs(X) < 1e-9 * (1 + np.abs(X).max()), 0.0, X)
                 shown = ", ".join(f"{c:.6g}" for c in X + 0.0)
                 raise SingularSurfaceError(f"surface: F = 0 is singular at ({shown}): F and its gradient "
                                            "vanish there; the surface must be smooth")
@@ -138,7 +139,7 @@ class ImplicitSurface:
         lead = sympy.Poly(sum(c * sympy.Mul(*[v ** e for v, e in zip(XYZ, m)])
                               for m, c in self.poly.terms() if sum(m) == d), *XYZ)
         rng = np.random.default_rng(self.seed + 1)
-        monomials = list(sympy.itermonomials(XYZ, d, d))
+        monomials = sorted(sympy.itermonomials(XYZ, d, d), key=sympy.default_sort_key)
         q = rng.normal(size=len(monomials))
         delta = PERTURBATION * max(abs(float(c)) for c in lead.coeffs())
         G = lead.as_expr() + delta * sum(float(c) * m for c, m in zip(q, monomials))

@@ -18,6 +18,7 @@ curve ``Γ`` (the contact points) and its view sphere curve ``Δ`` (unit directi
 from __future__ import annotations
 
 import json
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -135,7 +136,7 @@ def _arc_events(curve: EventCurve, graph, geometry: _LocalGeometry) -> list[Visu
 
 
 def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "serial", workers=None,
-                  scheduler: str | None = None, seed: int = 0, report=None) -> list[VisualEvent]:
+                  scheduler: str | None = None, seed: int = 0, report=None, stats=None) -> list[VisualEvent]:
     """Every visual event of ``surface``: its arcs on the surface and on the view sphere.
 
     Args:
@@ -146,6 +147,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every solve and march
             of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
+        stats: a dict to fill: per event curve its ``paths``, ``branches``, ``arcs``, ``seconds``;
+            ``rank`` the MPI rank of this process (0 elsewhere; only rank 0 reports).
 
     Raises:
         InvalidInputError: ``surface`` is not a surface, or ``kinds`` names an unknown curve.
@@ -170,10 +173,16 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
             curve = event_curve(surface, name)
             say(f"{name}: about {path_estimate(curve.equations, curve.variables, curve.groups, curve.faces)} "
                 "paths to solve")
+            started = time.perf_counter()
             graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
                                 faces=curve.faces, seed=seed, **options)
+            seconds = time.perf_counter() - started
             found = _arc_events(curve, graph, geometry)
-            say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events")
+            say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {graph.stats['paths']} paths solved, "
+                f"{graph.stats['branches']} branches marched in {seconds:.1f} s")
+            if stats is not None:
+                stats[name] = dict(graph.stats, arcs=len(graph.arcs), seconds=seconds)
+                stats["rank"] = graph.rank
             events += found
     return events
 

@@ -1,0 +1,95 @@
+"""Figures (matplotlib, headless): the surface with its event curves (the paper's Fig. 4) and
+the event curves on the view sphere in longitude and latitude."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .rays import RayCaster
+
+COLOURS = {"lip": "tab:red", "beak_to_beak": "tab:orange", "swallowtail": "tab:blue",
+           "tangent_crossing": "tab:green", "cusp_crossing": "tab:purple", "triple_point": "tab:brown"}
+CURVE_NAMES = {"lip": "parabolic", "beak_to_beak": "parabolic", "swallowtail": "flecnodal"}
+
+
+def surface_points(surface, per_axis: int = 70) -> np.ndarray:
+    """Points of ``F = 0`` where the lines of a grid parallel to each axis cross it (for drawing)."""
+    caster = RayCaster(surface)
+    lo, hi = surface.box
+    points = []
+    for axis in range(3):
+        a, b = [k for k in range(3) if k != axis]
+        u, v = np.meshgrid(np.linspace(lo[a], hi[a], per_axis), np.linspace(lo[b], hi[b], per_axis))
+        X = np.zeros((u.size, 3))
+        X[:, a], X[:, b], X[:, axis] = u.ravel(), v.ravel(), lo[axis]
+        V = np.zeros(3)
+        V[axis] = 1.0
+        for x, ts in zip(X, caster.hits(X, V)):
+            ts = ts[(ts >= 0) & (ts <= hi[axis] - lo[axis])]
+            points += [x + t * V for t in ts]
+    return np.array(points).reshape(-1, 3)
+
+
+def longitude_latitude(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    V = V / np.linalg.norm(V, axis=1, keepdims=True)
+    return np.arctan2(V[:, 1], V[:, 0]), np.arcsin(np.clip(V[:, 2], -1, 1))
+
+
+def _sphere_line(ax, V, **style):
+    """A view sphere curve in (longitude, latitude), cut where it wraps around ±π."""
+    lon, lat = longitude_latitude(V)
+    cut = np.flatnonzero(np.abs(np.diff(lon)) > np.pi) + 1
+    for piece in np.split(np.arange(len(lon)), cut):
+        ax.plot(lon[piece], lat[piece], **style)
+        style.pop("label", None)
+
+
+def events_figure(surface, events, path: Path) -> Path:
+    """Left: the surface (sampled points) with its parabolic and flecnodal curves; right: every
+    event curve on the view sphere.  Written to ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(12, 5.5))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    P = surface_points(surface)
+    if len(P):
+        ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=0.3, c="0.75", alpha=0.5, depthshade=False)
+    shown = set()
+    for e in events:
+        if e.kind not in CURVE_NAMES:
+            continue
+        label = CURVE_NAMES[e.kind] if CURVE_NAMES[e.kind] not in shown else None
+        shown.add(CURVE_NAMES[e.kind])
+        X = e.surface_curve
+        ax.plot(X[:, 0], X[:, 1], X[:, 2], color=COLOURS[e.kind], lw=2, label=label)
+    lo, hi = (P.min(axis=0), P.max(axis=0)) if len(P) else surface.box
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(hi - lo)
+    ax.set_title(f"{surface.name}: parabolic and flecnodal curves")
+    if shown:
+        ax.legend(loc="upper left")
+    ax2 = fig.add_subplot(1, 2, 2)
+    kinds = set()
+    for e in events:
+        _sphere_line(ax2, e.view_curve, color=COLOURS[e.kind], lw=1.5,
+                     label=e.kind.replace("_", "-") if e.kind not in kinds else None)
+        kinds.add(e.kind)
+    ax2.set_xlim(-np.pi, np.pi)
+    ax2.set_ylim(-np.pi / 2, np.pi / 2)
+    ax2.set_xlabel("longitude")
+    ax2.set_ylabel("latitude")
+    ax2.set_title("visual events on the view sphere")
+    if kinds:
+        ax2.legend(loc="lower left", fontsize="small")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

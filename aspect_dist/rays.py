@@ -1,0 +1,56 @@
+"""Exact ray casting: the real roots ``t`` of the univariate ``F(X + tV)`` (the design's visibility test).
+
+The coefficients ``c_k(X, V)`` of ``F(X + tV) = Σ_k c_k t^k`` are compiled once per surface; the
+roots of many lines at once are the eigenvalues of their companion matrices, in one batched call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy
+
+from .events import V_SYMBOLS, line_coefficients
+from .surfaces import XYZ
+
+REAL_TOL = 1e-8     # relative imaginary part under which a root is real
+
+
+class RayCaster:
+    """Intersections of lines with the surface ``F = 0``."""
+
+    def __init__(self, surface):
+        coefficients = line_coefficients(surface.F)
+        self.degree = len(coefficients) - 1
+        self._c = sympy.lambdify(list(XYZ) + list(V_SYMBOLS), coefficients, "numpy")
+
+    def coefficients(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """``(K, d + 1)`` coefficients ``c_0..c_d`` of the lines ``X[k] + t V[k]``."""
+        X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
+        cols = self._c(*X.T, *V.T)
+        return np.stack([np.broadcast_to(np.asarray(c, dtype=float), (len(X),)) for c in cols], axis=1)
+
+    def hits(self, X: np.ndarray, V: np.ndarray) -> list[np.ndarray]:
+        """The sorted real roots ``t`` of ``F(X[k] + t V[k])``, line by line."""
+        C = self.coefficients(X, V)
+        K, m = C.shape
+        scale = np.abs(C).max(axis=1)
+        out: list[np.ndarray] = [np.zeros(0)] * K
+        # the leading coefficient may vanish (a line along an asymptotic direction at infinity)
+        degree = np.full(K, m - 1)
+        for k in range(K):
+            while degree[k] > 0 and abs(C[k, degree[k]]) <= 1e-13 * max(scale[k], 1e-300):
+                degree[k] -= 1
+        for d in np.unique(degree):
+            rows = np.flatnonzero(degree == d)
+            if d == 0:
+                continue
+            lead = C[rows, d]
+            companion = np.zeros((len(rows), d, d))
+            companion[:, 0, :] = -C[rows, d - 1::-1][:, :d] / lead[:, None]
+            if d > 1:
+                companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
+            roots = np.linalg.eigvals(companion)
+            for r, k in zip(roots, rows):
+                real = np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r))
+                out[k] = np.sort(r[real].real)
+        return out
