@@ -13,6 +13,9 @@ curve ``Γ`` (the contact points) and its view sphere curve ``Δ`` (unit directi
   ``-V`` are views of the event.
 * The other curves carry ``V`` (with ``V · V = 1``) among their unknowns; ``Ω`` is symmetric under
   ``V → -V`` (with ``μ → -μ``), so both views are traced as arcs of their own.
+
+The traced polylines are refined on ``Ω`` until consecutive directions differ by at most half a
+degree, so the polylines of ``Δ`` are within about ``1e-5`` of the curve.
 """
 
 from __future__ import annotations
@@ -26,7 +29,12 @@ import sympy
 
 from .errors import InvalidInputError
 from .events import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
+from .parametric import ParametricSurface
+from .polynomial import PolynomialSystem
 from .surfaces import XYZ, ImplicitSurface
+
+MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
+MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
 
 
 @dataclass
@@ -55,18 +63,27 @@ class VisualEvent:
                 "critical_points": self.critical_points.tolist()}
 
 
-class _LocalGeometry:
-    """Gradient, Hessian and third derivatives of ``F``, evaluated numerically."""
+class _ImplicitGeometry:
+    """Gradient, Hessian and third derivatives of ``F``, evaluated numerically, and the reading
+    of traced points as contact points and directions."""
 
     def __init__(self, surface: ImplicitSurface):
-        F = surface.F
+        self.surface = surface
         g = surface.gradient
         H = surface.hessian
         T = [[[sympy.diff(H[i][j], v) for v in XYZ] for j in range(3)] for i in range(3)]
         self._g = sympy.lambdify(XYZ, g, "numpy")
         self._H = sympy.lambdify(XYZ, H, "numpy")
         self._T = sympy.lambdify(XYZ, T, "numpy")
-        del F
+
+    def curves(self, names):
+        """``(name, EventCurve or None, why not)`` for each event curve."""
+        for name in names:
+            if self.surface.degree < MINIMUM_DEGREE[name]:
+                yield name, None, (f"needs degree >= {MINIMUM_DEGREE[name]}, the surface has degree "
+                                   f"{self.surface.degree}")
+            else:
+                yield name, event_curve(self.surface, name), ""
 
     @staticmethod
     def _at(f, X, shape):
@@ -84,18 +101,18 @@ class _LocalGeometry:
         _, _, Vt = np.linalg.svd(N[:, None, :])
         return N, np.transpose(Vt[:, 1:, :], (0, 2, 1)), H
 
-    def asymptotic(self, X) -> np.ndarray:
-        """The asymptotic direction at parabolic points (eq. 11), continued without sign flips."""
-        N, T, H = self.frames(X)
+    def contacts(self, curve: EventCurve, P):
+        return curve.contacts(P)
+
+    def directions(self, curve: EventCurve, P):
+        """The asymptotic direction at parabolic points (eq. 11); ``V`` elsewhere."""
+        if curve.name != "parabolic":
+            return curve.directions(P)
+        N, T, H = self.frames(P)
         Q = np.einsum("kia,kij,kjb->kab", T, H, T)
         w, E = np.linalg.eigh(Q)
-        null = E[np.arange(len(X)), :, np.argmin(np.abs(w), axis=1)]
-        V = np.einsum("kia,ka->ki", T, null)
-        V /= np.linalg.norm(V, axis=1, keepdims=True)
-        for k in range(1, len(V)):
-            if V[k] @ V[k - 1] < 0:
-                V[k] = -V[k]
-        return V
+        null = E[np.arange(len(P)), :, np.argmin(np.abs(w), axis=1)]
+        return _continued(np.einsum("kia,ka->ki", T, null))
 
     def is_lip(self, X, V) -> np.ndarray:
         """True where the parabolic event is a lip, False where it is a beak-to-beak."""
@@ -108,6 +125,37 @@ class _LocalGeometry:
         return np.linalg.det(R) > 0
 
 
+class _ParametricGeometry:
+    """Traced points ``(u, v[, p, q])`` read as surface points and directions."""
+
+    def __init__(self, surface: ParametricSurface):
+        self.surface = surface
+
+    def curves(self, names):
+        for name in names:
+            yield name, self.surface.event_curve(name), ""
+
+    def contacts(self, curve, P):
+        return [self.surface.point(P[:, :2])]
+
+    def directions(self, curve, P):
+        if curve.name == "parabolic":
+            return _continued(self.surface.tangent_vectors(P[:, :2], self.surface.asymptotic(P[:, :2])))
+        return self.surface.tangent_vectors(P[:, :2], P[:, 2:4])
+
+    def is_lip(self, P, V):
+        return self.surface.is_lip(P[:, :2], V)
+
+
+def _continued(V: np.ndarray) -> np.ndarray:
+    """Unit directions with signs chosen so that consecutive ones do not flip."""
+    V = V / np.linalg.norm(V, axis=1, keepdims=True)
+    for k in range(1, len(V)):
+        if V[k] @ V[k - 1] < 0:
+            V[k] = -V[k]
+    return V
+
+
 def _runs(labels: np.ndarray) -> list[tuple[int, int]]:
     """Maximal index ranges ``[i, j]`` of equal labels; neighbouring runs share their end vertex."""
     cuts = np.flatnonzero(labels[1:] != labels[:-1]) + 1
@@ -115,23 +163,59 @@ def _runs(labels: np.ndarray) -> list[tuple[int, int]]:
     return [(int(a), int(min(b, len(labels) - 1))) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
-def _arc_events(curve: EventCurve, graph, geometry: _LocalGeometry) -> list[VisualEvent]:
+def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry) -> np.ndarray:
+    """The polyline ``P`` on ``Ω`` with points added where its image on the view sphere turns by
+    more than :data:`MAX_TURN` or its surface curve steps more than :data:`MAX_STEP` of the box:
+    each new point is interpolated, then projected back onto ``Ω`` by Gauss–Newton steps (the
+    least-norm correction, well defined at extremal points too)."""
+    size = float(np.linalg.norm(curve.hi[:3] - curve.lo[:3]))
+    for _ in range(4):
+        X = geometry.contacts(curve, P)[0]
+        V = geometry.directions(curve, P)
+        turn = np.arccos(np.clip(np.abs(np.einsum("ki,ki->k", V[1:], V[:-1])), -1, 1))
+        step = np.linalg.norm(np.diff(X, axis=0), axis=1) / size
+        pieces = np.maximum(np.ceil(turn / MAX_TURN), np.ceil(step / MAX_STEP)).astype(int)
+        if (pieces <= 1).all():
+            break
+        new = [P[:1]]
+        for k, m in enumerate(pieces):
+            if m > 1:
+                f = np.arange(1, m)[:, None] / m
+                new.append(_project(compiled, (1 - f) * P[k] + f * P[k + 1]))
+            new.append(P[k + 1:k + 2])
+        P = np.concatenate(new)
+    return P
+
+
+def _project(compiled, Y: np.ndarray) -> np.ndarray:
+    for _ in range(8):
+        F, J = compiled.evaluate(Y.astype(np.complex128))
+        step = np.einsum("kij,kj->ki", np.linalg.pinv(J.real), F.real)
+        Y = Y - step
+        if np.abs(step).max() < 1e-14 * (1 + np.abs(Y).max()):
+            break
+    return Y
+
+
+def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     special = [n.kind in ("critical", "singular") for n in graph.nodes]
+    compiled = PolynomialSystem(curve.equations, variables=curve.variables).compile()
     events = []
     for arc in graph.arcs:
-        P = arc.points
-        ends = np.array([graph.nodes[i].point[:3] for i in arc.nodes if special[i]]).reshape(-1, 3)
-        contacts = curve.contacts(P)
+        P = _densified(curve, compiled, arc.points, geometry)
+        ends = [graph.nodes[i].point[None] for i in arc.nodes if special[i]]
+        ends = geometry.contacts(curve, np.concatenate(ends))[0] if ends else np.zeros((0, 3))
+        contacts = geometry.contacts(curve, P)
+        V = geometry.directions(curve, P)
         if curve.name == "parabolic":
-            V = geometry.asymptotic(P)
             lip = geometry.is_lip(P, V)
             for a, b in _runs(lip):
                 kind = "lip" if lip[a] else "beak_to_beak"
-                X = P[a:b + 1]
+                X = contacts[0][a:b + 1]
                 for sign in (1, -1):
                     events.append(VisualEvent(kind, X, sign * V[a:b + 1], [X], ends))
         else:
-            events.append(VisualEvent(EVENT_KINDS[curve.name][0], contacts[0], curve.directions(P), contacts, ends))
+            events.append(VisualEvent(EVENT_KINDS[curve.name][0], contacts[0], V, contacts, ends))
     return events
 
 
@@ -140,10 +224,10 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
     """Every visual event of ``surface``: its arcs on the surface and on the view sphere.
 
     Args:
-        surface: an :class:`ImplicitSurface`.
+        surface: an :class:`ImplicitSurface` or a :class:`ParametricSurface` (local events only).
         kinds: the event curves to trace (names from :data:`~aspect_dist.events.EVENT_CURVES`);
-            default all of them.  A curve that the degree rules out (see :mod:`.events`) is not
-            traced.
+            default all of them (for a parametric surface the local ones).  A curve that the
+            degree rules out (see :mod:`.events`) is not traced.
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every solve and march
             of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
@@ -156,21 +240,28 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
     from .curves import path_estimate, trace_curve
     from workers import session
 
-    if not isinstance(surface, ImplicitSurface):
-        raise InvalidInputError(f"surface: expected an ImplicitSurface, got {type(surface).__name__}")
-    names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
+    if isinstance(surface, ImplicitSurface):
+        geometry = _ImplicitGeometry(surface)
+        names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
+    elif isinstance(surface, ParametricSurface):
+        geometry = _ParametricGeometry(surface)
+        names = ("parabolic", "flecnodal") if kinds is None else [str(k) for k in kinds]
+    else:
+        raise InvalidInputError(f"surface: expected an ImplicitSurface or a ParametricSurface, got "
+                                f"{type(surface).__name__}")
     unknown = [k for k in names if k not in EVENT_CURVES]
     if unknown:
         raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
+    if isinstance(surface, ParametricSurface):
+        for name in names:
+            surface.event_curve(name)           # refuses the multilocal kinds before any work
     say = report or (lambda line: None)
-    geometry = _LocalGeometry(surface)
     events: list[VisualEvent] = []
     with session(backend, workers, scheduler) as options:
-        for name in names:
-            if surface.degree < MINIMUM_DEGREE[name]:
-                say(f"{name}: none (needs degree >= {MINIMUM_DEGREE[name]}, the surface has degree {surface.degree})")
+        for name, curve, why_not in geometry.curves(names):
+            if curve is None:
+                say(f"{name}: none ({why_not})")
                 continue
-            curve = event_curve(surface, name)
             say(f"{name}: about {path_estimate(curve.equations, curve.variables, curve.groups, curve.faces)} "
                 "paths to solve")
             started = time.perf_counter()
@@ -187,6 +278,6 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
     return events
 
 
-def events_to_json(surface: ImplicitSurface, events: list[VisualEvent]) -> str:
+def events_to_json(surface, events: list[VisualEvent]) -> str:
     """The ``aspect-dist events`` document: ``{"surface": ..., "events": [...]}``."""
     return json.dumps({"surface": surface.to_dict(), "events": [e.to_dict() for e in events]}, allow_nan=False)

@@ -13,7 +13,7 @@ from aspect_dist.errors import InvalidInputError
 from aspect_dist.events import EVENT_CURVES, divided_difference, event_curve, parabolic_equation
 from aspect_dist.examples import example_surface
 from aspect_dist.surfaces import XYZ, ImplicitSurface
-from aspect_dist.visual_events import _LocalGeometry, events_to_json, visual_events
+from aspect_dist.visual_events import _ImplicitGeometry, events_to_json, visual_events
 from conftest import tool
 
 LOCAL = ["parabolic", "flecnodal"]
@@ -159,7 +159,7 @@ def test_menn_surface_closed_forms(menn_events):
 def _sign_changes_around(surface, X0, V, radius=1e-3, samples=360):
     """How often ∇F · V changes sign on a small loop of the surface around X0: 0 if the contour
     generator has an isolated point there (lip), 4 if two branches cross (beak-to-beak)."""
-    geometry = _LocalGeometry(surface)
+    geometry = _ImplicitGeometry(surface)
     _, T, _ = geometry.frames(X0[None])
     F = sympy.lambdify(XYZ, surface.F)
     signs = []
