@@ -2,7 +2,8 @@
 
 The modules, in dependency order, read as the continuation engine (the paper's App. D):
 errors → polynomial systems → batched evaluation → start systems → homotopies → predictor,
-corrector → tracker → endgame → refinement → results → solve; then curve tracing (App. C).
+corrector → tracker → endgame → refinement → results → solve; then curve tracing (App. C);
+then the surfaces, their visual event systems (App. A, B) and step 1 of the algorithm (Sect. 3.1).
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
@@ -19,6 +20,10 @@ from .solve import solve
 from .examples import example_names, example_system
 from .curve_graph import CurveArc, CurveGraph, CurveNode
 from .curves import trace_curve
+from .surfaces import ImplicitSurface, SingularSurfaceError, UnboundedSurfaceError
+from .parametric import ParametricSurface
+from .visual_events import VisualEvent, visual_events
+from .examples import example_surface, surface_names
 
 __version__ = "0.1.0"
 
@@ -28,4 +33,6 @@ __all__ = [
     "TotalDegreeStart", "MultiHomogeneousStart", "Homotopy", "straight_line", "parameter_homotopy",
     "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",
     "solve", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
+    "ImplicitSurface", "ParametricSurface", "SingularSurfaceError", "UnboundedSurfaceError", "VisualEvent",
+    "visual_events", "example_surface", "surface_names",
 ]
