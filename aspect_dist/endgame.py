@@ -113,7 +113,8 @@ def _on_target(homotopy, X, tol):
 def row_scaled_condition(homotopy, X) -> np.ndarray:
     """Condition numbers of ``H_X(X, 1)`` with its rows scaled to unit max-norm."""
     _, HX, _ = homotopy.evaluate(X, np.ones(X.shape[0], dtype=np.complex128))
-    return condition_numbers(HX / np.maximum(np.abs(HX).max(axis=2, keepdims=True), 1e-300))
+    with np.errstate(invalid="ignore"):          # a row of NaN (a path that blew up) stays NaN
+        return condition_numbers(HX / np.maximum(np.abs(HX).max(axis=2, keepdims=True), 1e-300))
 
 
 def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOptions):

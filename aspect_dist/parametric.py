@@ -27,13 +27,13 @@ import numpy as np
 import sympy
 
 from .errors import InvalidInputError, SystemFormatError
+from .events import V_BOX, EventCurve
 from .polynomial import PolynomialSystem
 from .surfaces import SingularSurfaceError, _expression, _real
 from .solve import solve
 
 UV = sympy.symbols("u v")
 PQ = sympy.symbols("p q")
-DIRECTION_BOX = 1.0 + 1e-2
 
 
 def _domain(domain) -> tuple[np.ndarray, np.ndarray]:
@@ -227,14 +227,12 @@ class ParametricSurface:
 
     def event_curve(self, name: str):
         """The system of a local event curve in the parameter plane (see the module's description)."""
-        from .events import EventCurve
-
         u, v = UV
         if name == "parabolic":
             return EventCurve(name, [self.parabolic_equation()], [u, v], None, self.lo.copy(), self.hi.copy(),
                               ["u", "v"])
         if name == "flecnodal":
-            box = np.full(2, DIRECTION_BOX)
+            box = np.full(2, V_BOX)
             return EventCurve(name, self.flecnodal_equations(), [u, v, *PQ], [["u", "v"], ["p", "q"]],
                               np.r_[self.lo, -box], np.r_[self.hi, box], ["u", "v"])
         raise InvalidInputError(f"kinds: the {name} events of a parametric surface are not implemented; "

@@ -120,11 +120,10 @@ class ImplicitSurface:
         eqs = [g + complex(ri) * self.F for g, ri in zip(self.gradient, r)]
         points = _real(solve(PolynomialSystem(eqs, variables=XYZ), seed=self.seed).solutions())
         funcs = [sympy.Poly(e, *XYZ) for e in [self.F] + self.gradient]
+        lo, hi = self._given_box(box) if box is not None else (-np.inf, np.inf)
         for X in points:
-            if box is not None:
-                lo, hi = self._given_box(box)
-                if ((X < lo) | (X > hi)).any():
-                    continue
+            if ((X < lo) | (X > hi)).any():
+                continue
             values = [abs(complex(p.eval(tuple(X)))) / _size(p, X) for p in funcs if not p.is_zero]
             if max(values) < SINGULAR_TOL:
                 X = np.where(np.abs(X) < 1e-9 * (1 + np.abs(X).max()), 0.0, X)

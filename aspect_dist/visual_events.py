@@ -168,7 +168,8 @@ def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry) -> np.ndarr
     more than :data:`MAX_TURN` or its surface curve steps more than :data:`MAX_STEP` of the box:
     each new point is interpolated, then projected back onto ``Ω`` by Gauss–Newton steps (the
     least-norm correction, well defined at extremal points too)."""
-    size = float(np.linalg.norm(curve.hi[:3] - curve.lo[:3]))
+    lo, hi = geometry.surface.box
+    size = float(np.linalg.norm(hi - lo))
     for _ in range(4):
         X = geometry.contacts(curve, P)[0]
         V = geometry.directions(curve, P)
@@ -188,6 +189,7 @@ def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry) -> np.ndarr
 
 
 def _project(compiled, Y: np.ndarray) -> np.ndarray:
+    """Rows of ``Y`` moved onto ``Ω`` by Gauss–Newton steps ``-J⁺ F`` (least-norm corrections)."""
     for _ in range(8):
         F, J = compiled.evaluate(Y.astype(np.complex128))
         step = np.einsum("kij,kj->ki", np.linalg.pinv(J.real), F.real)

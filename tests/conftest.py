@@ -100,3 +100,13 @@ def dask_cluster():
         yield address, scheduler, workers
     finally:
         stop(workers + [scheduler])
+
+
+@pytest.fixture(scope="session")
+def torus_events():
+    """The torus's local events (serial) and the statistics of their traces."""
+    from aspect_dist.examples import example_surface
+    from aspect_dist.visual_events import visual_events
+
+    stats = {}
+    return visual_events(example_surface("torus"), kinds=["parabolic", "flecnodal"], stats=stats), stats

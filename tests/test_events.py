@@ -100,12 +100,6 @@ def _longitudes_cover_the_circle(events, latitude):
     assert gaps.max() < np.radians(15)
 
 
-@pytest.fixture(scope="module")
-def torus_events():
-    stats = {}
-    return visual_events(example_surface("torus"), kinds=LOCAL, stats=stats), stats
-
-
 def test_torus_parabolic_curves_are_the_circles_z_pm_1(torus_events):
     events, stats = torus_events
     parabolic = [e for e in events if e.kind in ("lip", "beak_to_beak")]

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from aspect_dist.errors import InvalidInputError, SystemFormatError
-from aspect_dist.examples import example_surface
 from aspect_dist.parametric import ParametricSurface
 from aspect_dist.surfaces import SingularSurfaceError
 from aspect_dist.visual_events import visual_events
@@ -33,8 +32,8 @@ def _distances(points, polylines):
 
 
 @pytest.fixture(scope="module")
-def implicit_events():
-    return visual_events(example_surface("torus"), kinds=["parabolic", "flecnodal"])
+def implicit_events(torus_events):
+    return torus_events[0]
 
 
 def _compare(parametric, implicit, covered):
