@@ -66,7 +66,9 @@ def events_figure(surface, events, path: Path) -> Path:
         label = CURVE_NAMES[e.kind] if CURVE_NAMES[e.kind] not in shown else None
         shown.add(CURVE_NAMES[e.kind])
         X = e.surface_curve
-        ax.plot(X[:, 0], X[:, 1], X[:, 2], color=COLOURS[e.kind], lw=2, label=label)
+        flecnodal = CURVE_NAMES[e.kind] == "flecnodal"       # dashed over the parabolic where they meet
+        ax.plot(X[:, 0], X[:, 1], X[:, 2], color=COLOURS[e.kind], lw=1.5 if flecnodal else 3,
+                ls="--" if flecnodal else "-", label=label)
     lo, hi = (P.min(axis=0), P.max(axis=0)) if len(P) else surface.box
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
@@ -78,7 +80,8 @@ def events_figure(surface, events, path: Path) -> Path:
     ax2 = fig.add_subplot(1, 2, 2)
     kinds = set()
     for e in events:
-        _sphere_line(ax2, e.view_curve, color=COLOURS[e.kind], lw=1.5,
+        _sphere_line(ax2, e.view_curve, color=COLOURS[e.kind], lw=1.5 if e.kind == "swallowtail" else 3,
+                     ls="--" if e.kind == "swallowtail" else "-",
                      label=e.kind.replace("_", "-") if e.kind not in kinds else None)
         kinds.add(e.kind)
     ax2.set_xlim(-np.pi, np.pi)
