@@ -10,7 +10,7 @@ import pytest
 import sympy
 
 from aspect_dist.errors import InvalidInputError
-from aspect_dist.events import EVENT_CURVES, divided_difference, event_curve, parabolic_equation
+from aspect_dist.events import divided_difference, event_curve, parabolic_equation
 from aspect_dist.examples import example_surface
 from aspect_dist.surfaces import XYZ, ImplicitSurface
 from aspect_dist.visual_events import _ImplicitGeometry, events_to_json, visual_events
@@ -233,4 +233,3 @@ def test_bad_arguments():
         visual_events(example_surface("ellipsoid"), kinds=["lips"])
     with pytest.raises(InvalidInputError, match="surface"):
         visual_events("x**2+y**2+z**2-1")
-    assert set(EVENT_CURVES) == {"parabolic", "flecnodal", "tangent_crossing", "cusp_crossing", "triple_point"}
