@@ -129,6 +129,20 @@ def _load_system(file: str):
     raise InvalidInputError(f"FILE: no such file {file!r} (built-in systems: {', '.join(example_names())})")
 
 
+def _emit_json(target: str | None, document: str) -> bool:
+    """Write ``document`` to the ``--json`` target; True when it went to standard output (then
+    nothing else may be printed there)."""
+    if target == "-":
+        print(document)
+        return True
+    if target is not None:
+        try:
+            Path(target).write_text(document + "\n")
+        except OSError as exc:
+            raise InvalidInputError(f"--json: cannot write {target!r}: {exc.strerror}") from exc
+    return False
+
+
 def _solve(args) -> int:
     from .solve import solve
 
@@ -143,15 +157,7 @@ def _solve(args) -> int:
     if result.stats.get("rank", 0) != 0:      # an MPI worker rank: rank 0 reports
         return 0
     elapsed = time.perf_counter() - started
-    document = result.to_json()
-    if args.json == "-":
-        print(document)
-    else:
-        if args.json is not None:
-            try:
-                Path(args.json).write_text(document + "\n")
-            except OSError as exc:
-                raise InvalidInputError(f"--json: cannot write {args.json!r}: {exc.strerror}") from exc
+    if not _emit_json(args.json, result.to_json()):
         s, st = result.summary(), result.stats
         resumed = f", {st['paths_resumed']} resumed from the checkpoint" if st.get("paths_resumed") else ""
         print(f"{args.file}: {s['paths']} paths in {elapsed:.2f} s on {st['backend']} "
@@ -170,15 +176,8 @@ def _curve(args) -> int:
                         backend=args.backend, workers=args.workers, scheduler=args.scheduler, seed=args.seed)
     if graph.rank != 0:             # an MPI worker rank: rank 0 reports
         return 0
-    document = graph.to_json()
-    if args.json == "-":
-        print(document)
+    if _emit_json(args.json, graph.to_json()):
         return 0
-    if args.json is not None:
-        try:
-            Path(args.json).write_text(document + "\n")
-        except OSError as exc:
-            raise InvalidInputError(f"--json: cannot write {args.json!r}: {exc.strerror}") from exc
     degrees = graph.degrees()
     print(f"{len(graph.nodes)} nodes ({', '.join(f'{n.kind} of degree {d}' for n, d in zip(graph.nodes, degrees))}), "
           f"{len(graph.arcs)} arcs, {graph.n_components} component(s)")

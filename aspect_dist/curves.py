@@ -33,7 +33,7 @@ REAL_TOL = 1e-7        # relative imaginary part below which a point counts as r
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
 
 
-def _box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
+def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
     try:
         lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), (m,)).copy() for b in box)
     except (TypeError, ValueError) as exc:
@@ -208,7 +208,7 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
     if system.n_equations != m - 1:
         raise InvalidInputError(f"equations: a curve needs n equations in n + 1 unknowns, got "
                                 f"{system.n_equations} equations in {m} unknowns")
-    lo, hi = _box(box, m)
+    lo, hi = parse_box(box, m)
     names = system.variable_names
     if direction is None:
         sweep = 0

@@ -29,7 +29,7 @@ import sympy
 from .errors import InvalidInputError, SystemFormatError
 from .events import V_BOX, EventCurve
 from .polynomial import PolynomialSystem
-from .surfaces import SingularSurfaceError, _expression, _real
+from .surfaces import SingularSurfaceError, _expression, _real, point_text
 from .solve import solve
 
 UV = sympy.symbols("u v")
@@ -78,6 +78,7 @@ class ParametricSurface:
 
     kind = "parametric"
     variables = UV
+    EVENT_CURVES = ("parabolic", "flecnodal")
 
     def __init__(self, X, Y, Z, domain, *, name: str | None = None, seed: int = 0):
         exprs = [sympy.together(_expression(c, f"surface: coordinate {k}")) for k, c in zip("XYZ", (X, Y, Z))]
@@ -158,9 +159,8 @@ class ParametricSurface:
         for p in found:
             inside = (p >= self.lo - 1e-9).all() and (p <= self.hi + 1e-9).all()
             if inside and np.abs(np.asarray(N(*p), dtype=float)).max() < 1e-8 * scale:
-                p = np.where(np.abs(p) < 1e-9 * (1 + np.abs(p).max()), 0.0, p)
                 raise SingularSurfaceError(f"surface: the parametrization is singular (X_u × X_v = 0) at "
-                                           f"(u, v) = ({p[0]:.6g}, {p[1]:.6g})")
+                                           f"(u, v) = ({point_text(p)})")
 
     def _compile(self):
         self._P = sympy.lambdify(UV, list(self.P) + [self.W], "numpy")
@@ -225,18 +225,23 @@ class ParametricSurface:
         flec = sympy.expand(self.W * m21 * b1 - m11 * b2)
         return [_without(E, self.nonvanishing), _without(flec, self.nonvanishing), p ** 2 + q ** 2 - 1]
 
+    def check_kinds(self, names) -> None:
+        """Refuse the event curves not implemented for parametric surfaces (the multilocal ones)."""
+        for name in names:
+            if name not in self.EVENT_CURVES:
+                raise InvalidInputError(f"kinds: the {name} events of a parametric surface are not implemented; "
+                                        "trace them on its implicit equation")
+
     def event_curve(self, name: str):
         """The system of a local event curve in the parameter plane (see the module's description)."""
+        self.check_kinds([name])
         u, v = UV
         if name == "parabolic":
             return EventCurve(name, [self.parabolic_equation()], [u, v], None, self.lo.copy(), self.hi.copy(),
                               ["u", "v"])
-        if name == "flecnodal":
-            box = np.full(2, V_BOX)
-            return EventCurve(name, self.flecnodal_equations(), [u, v, *PQ], [["u", "v"], ["p", "q"]],
-                              np.r_[self.lo, -box], np.r_[self.hi, box], ["u", "v"])
-        raise InvalidInputError(f"kinds: the {name} events of a parametric surface are not implemented; "
-                                "trace them on its implicit equation")
+        box = np.full(2, V_BOX)
+        return EventCurve(name, self.flecnodal_equations(), [u, v, *PQ], [["u", "v"], ["p", "q"]],
+                          np.r_[self.lo, -box], np.r_[self.hi, box], ["u", "v"])
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "coordinates": [str(e) for e in self.expressions], "name": self.name,

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
+from .curves import parse_box
 from .errors import InvalidInputError, SystemFormatError
 from .polynomial import PolynomialSystem, parse_polynomial
 from .solve import solve
@@ -53,6 +54,12 @@ def _size(poly: sympy.Poly, X: np.ndarray) -> float:
     """``Σ |c| |X|^deg`` over the terms of ``poly``: the scale its value is measured against."""
     r = float(np.abs(X).max()) if len(X) else 1.0
     return sum(abs(complex(c)) * max(r, 1.0) ** sum(m) for m, c in poly.terms())
+
+
+def point_text(X: np.ndarray) -> str:
+    """Coordinates for a message, with round-off below ``1e-9`` of the point's size shown as 0."""
+    X = np.where(np.abs(X) < 1e-9 * (1 + np.abs(X).max()), 0.0, X) + 0.0
+    return ", ".join(f"{c:.6g}" for c in X)
 
 
 def _real(solutions: np.ndarray) -> np.ndarray:
@@ -102,34 +109,23 @@ class ImplicitSurface:
         self.hessian = [[sympy.diff(g, v) for v in XYZ] for g in self.gradient]
         self._check_smooth(box)
         self.bounded = box is None         # proved bounded (else only the box is studied)
-        self.box = self._given_box(box) if box is not None else self._bounding_box()
+        self.box = parse_box(box, 3) if box is not None else self._bounding_box()
 
     # -- checks -------------------------------------------------------------------------------
-    def _given_box(self, box) -> tuple[np.ndarray, np.ndarray]:
-        try:
-            lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), (3,)).copy() for b in box)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError(f"box: expected (lo, hi), numbers or 3 numbers each, got {box!r}") from exc
-        if not (np.isfinite(lo).all() and np.isfinite(hi).all()) or (hi <= lo).any():
-            raise InvalidInputError(f"box: every lower bound must be finite and below its upper bound, got {box!r}")
-        return lo, hi
-
     def _check_smooth(self, box) -> None:
         rng = np.random.default_rng(self.seed)
         r = rng.normal(size=3) + 1j * rng.normal(size=3)
         eqs = [g + complex(ri) * self.F for g, ri in zip(self.gradient, r)]
         points = _real(solve(PolynomialSystem(eqs, variables=XYZ), seed=self.seed).solutions())
         funcs = [sympy.Poly(e, *XYZ) for e in [self.F] + self.gradient]
-        lo, hi = self._given_box(box) if box is not None else (-np.inf, np.inf)
+        lo, hi = parse_box(box, 3) if box is not None else (-np.inf, np.inf)
         for X in points:
             if ((X < lo) | (X > hi)).any():
                 continue
             values = [abs(complex(p.eval(tuple(X)))) / _size(p, X) for p in funcs if not p.is_zero]
             if max(values) < SINGULAR_TOL:
-                X = np.where(np.abs(X) < 1e-9 * (1 + np.abs(X).max()), 0.0, X)
-                shown = ", ".join(f"{c:.6g}" for c in X + 0.0)
-                raise SingularSurfaceError(f"surface: F = 0 is singular at ({shown}): F and its gradient "
-                                           "vanish there; the surface must be smooth")
+                raise SingularSurfaceError(f"surface: F = 0 is singular at ({point_text(X)}): F and its "
+                                           "gradient vanish there; the surface must be smooth")
 
     def _leading_minimum(self) -> tuple[float, np.ndarray]:
         """A lower bound of ``|F_d|`` on the unit sphere (negative when ``F_d`` is indefinite),

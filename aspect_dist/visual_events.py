@@ -35,6 +35,7 @@ from .surfaces import XYZ, ImplicitSurface
 
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
 MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
+REFINEMENTS = 4              # rounds of refinement at most
 
 
 @dataclass
@@ -163,16 +164,20 @@ def _runs(labels: np.ndarray) -> list[tuple[int, int]]:
     return [(int(a), int(min(b, len(labels) - 1))) for a, b in zip(bounds[:-1], bounds[1:])]
 
 
-def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry) -> np.ndarray:
+def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry):
     """The polyline ``P`` on ``Ω`` with points added where its image on the view sphere turns by
     more than :data:`MAX_TURN` or its surface curve steps more than :data:`MAX_STEP` of the box:
     each new point is interpolated, then projected back onto ``Ω`` by Gauss–Newton steps (the
-    least-norm correction, well defined at extremal points too)."""
+    least-norm correction, well defined at extremal points too).  Returns the polyline, its
+    contact points and its directions."""
     lo, hi = geometry.surface.box
     size = float(np.linalg.norm(hi - lo))
-    for _ in range(4):
-        X = geometry.contacts(curve, P)[0]
+    for refinement in range(REFINEMENTS + 1):
+        contacts = geometry.contacts(curve, P)
         V = geometry.directions(curve, P)
+        if refinement == REFINEMENTS:
+            break
+        X = contacts[0]
         turn = np.arccos(np.clip(np.abs(np.einsum("ki,ki->k", V[1:], V[:-1])), -1, 1))
         step = np.linalg.norm(np.diff(X, axis=0), axis=1) / size
         pieces = np.maximum(np.ceil(turn / MAX_TURN), np.ceil(step / MAX_STEP)).astype(int)
@@ -185,7 +190,7 @@ def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry) -> np.ndarr
                 new.append(_project(compiled, (1 - f) * P[k] + f * P[k + 1]))
             new.append(P[k + 1:k + 2])
         P = np.concatenate(new)
-    return P
+    return P, contacts, V
 
 
 def _project(compiled, Y: np.ndarray) -> np.ndarray:
@@ -204,11 +209,9 @@ def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     compiled = PolynomialSystem(curve.equations, variables=curve.variables).compile()
     events = []
     for arc in graph.arcs:
-        P = _densified(curve, compiled, arc.points, geometry)
+        P, contacts, V = _densified(curve, compiled, arc.points, geometry)
         ends = [graph.nodes[i].point[None] for i in arc.nodes if special[i]]
         ends = geometry.contacts(curve, np.concatenate(ends))[0] if ends else np.zeros((0, 3))
-        contacts = geometry.contacts(curve, P)
-        V = geometry.directions(curve, P)
         if curve.name == "parabolic":
             lip = geometry.is_lip(P, V)
             for a, b in _runs(lip):
@@ -247,7 +250,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
         names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
     elif isinstance(surface, ParametricSurface):
         geometry = _ParametricGeometry(surface)
-        names = ("parabolic", "flecnodal") if kinds is None else [str(k) for k in kinds]
+        names = ParametricSurface.EVENT_CURVES if kinds is None else [str(k) for k in kinds]
     else:
         raise InvalidInputError(f"surface: expected an ImplicitSurface or a ParametricSurface, got "
                                 f"{type(surface).__name__}")
@@ -255,8 +258,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
     if unknown:
         raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
     if isinstance(surface, ParametricSurface):
-        for name in names:
-            surface.event_curve(name)           # refuses the multilocal kinds before any work
+        surface.check_kinds(names)              # before any work
     say = report or (lambda line: None)
     events: list[VisualEvent] = []
     with session(backend, workers, scheduler) as options:

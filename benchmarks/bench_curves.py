@@ -2,9 +2,9 @@
 
     python benchmarks/bench_curves.py [--backend serial] [--workers N]
 
-Eq. (12) (App. B.1.2) is ``∇F^T adj(H) ∇F = 0`` with ``H`` the Hessian of ``F``; with ``F = 0``
-it is the parabolic curve, here known in closed form: the circles ``z = ±r``, ``x² + y² = R²``.
-Prints the total time, the polynomial solves and paths tracked, the time per arc,
+Eq. (12) (App. B.1.2, ``aspect_dist.events.parabolic_equation``); with ``F = 0`` it is the
+parabolic curve, here known in closed form: the circles ``z = ±r``, ``x² + y² = R²``.
+Prints the total time, the paths solved and branches marched, the time per arc,
 and the distance of the traced points to the closed form.
 """
 
@@ -16,17 +16,11 @@ import time
 import numpy as np
 import sympy
 
-from aspect_dist import PolynomialSystem, curves, solve
+from aspect_dist import PolynomialSystem, solve
 from aspect_dist.curves import trace_curve
+from aspect_dist.events import parabolic_equation
 
 R, r = 2, 1
-
-
-def parabolic_equation(F, x, y, z):
-    """The paper's eq. (12): ``∇F^T adj(H) ∇F``."""
-    g = sympy.Matrix([F]).jacobian([x, y, z])
-    H = sympy.hessian(F, (x, y, z))
-    return sympy.expand((g * H.adjugate() * g.T)[0, 0])
 
 
 def main() -> None:
@@ -36,19 +30,8 @@ def main() -> None:
     args = parser.parse_args()
     x, y, z = sympy.symbols("x y z")
     F = sympy.expand((x**2 + y**2 + z**2 + R**2 - r**2) ** 2 - 4 * R**2 * (x**2 + y**2))
-    P = parabolic_equation(F, x, y, z)
+    P = parabolic_equation(F)
     print(f"F: degree 4; eq. (12): degree {sympy.Poly(P, x, y, z).total_degree()}")
-
-    paths, solves = [0], [0]
-    original = curves.solve
-
-    def counting_solve(*a, **k):
-        result = original(*a, **k)
-        paths[0] += result.n_paths
-        solves[0] += 1
-        return result
-
-    curves.solve = counting_solve
     solve(PolynomialSystem(["x^2 - 1"]))        # load the compiled kernels first
     started = time.perf_counter()
     graph = trace_curve([F, P], [x, y, z], (-4, 4), backend=args.backend, workers=args.workers)
@@ -57,8 +40,8 @@ def main() -> None:
     error = np.abs(np.stack([np.abs(pts[:, 2]) - r, np.hypot(pts[:, 0], pts[:, 1]) - R])).max()
     branches = len(graph.arcs)
     print(f"traced: {graph}")
-    print(f"{elapsed:.2f} s in all; {solves[0]} polynomial solves, {paths[0]} paths; "
-          f"{branches} arcs after merging ({elapsed / max(branches, 1):.2f} s per arc)")
+    print(f"{elapsed:.2f} s in all; {graph.stats['paths']} paths solved, {graph.stats['branches']} branches "
+          f"marched; {branches} arcs after merging ({elapsed / max(branches, 1):.2f} s per arc)")
     print(f"largest distance of a traced point to the closed form z = ±{r}, x² + y² = {R}²: {error:.2e}")
 
 
