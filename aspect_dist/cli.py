@@ -90,6 +90,35 @@ def build_parser() -> argparse.ArgumentParser:
     events.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
     events.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
     events.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+
+    graph = sub.add_parser("graph", help="compute the aspect graph of a solid bounded by a surface",
+                           description="The exact aspect graph under orthographic projection (Sect. 3): "
+                           "visual events, occlusion, view sphere regions, aspects; writes "
+                           "DIR/aspect_graph.json, DIR/aspect_graph.graphml and figures.")
+    graph.add_argument("surface", metavar="SURFACE", help="an implicit polynomial in x, y, z, a built-in surface name (e.g. torus) or a JSON file "
+                       "{\"implicit\": F, \"box\": [LO, HI]}")
+    graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
+    graph.add_argument("--transparent", action="store_true", help="keep the occluded events (a transparent object)")
+    graph.add_argument("--kinds", default=None, help="the event curves to trace (default all)")
+    graph.add_argument("--events", metavar="FILE", default=None,
+                       help="reuse the events of an earlier run (its events.json or aspect_graph.json)")
+    graph.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves and aspects run")
+    graph.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
+    graph.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
+    graph.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+
+    aspect = sub.add_parser("aspect", help="print the aspect of a surface seen from one direction",
+                            description="The aspect (contour structure) seen along a viewing direction, as JSON.")
+    aspect.add_argument("surface", metavar="SURFACE", help="as for graph")
+    aspect.add_argument("--view", nargs=3, type=float, required=True, metavar=("X", "Y", "Z"),
+                        help="the viewing direction (rays travel along it)")
+    aspect.add_argument("--transparent", action="store_true", help="draw the hidden contour too")
+    aspect.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+
+    locate = sub.add_parser("locate", help="print the region of an aspect graph containing a view",
+                            description="The id of the region of DIR/aspect_graph.json containing a view.")
+    locate.add_argument("graph", metavar="GRAPH", help="an aspect_graph.json written by aspect-dist graph")
+    locate.add_argument("view", nargs=3, type=float, metavar="X", help="the viewing direction X Y Z")
     return parser
 
 
@@ -190,11 +219,7 @@ def _events(args) -> int:
 
     surface = load_surface(args.surface, None if args.box is None else tuple(args.box), args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InvalidInputError(f"--out: cannot create {args.out!r}: {exc.strerror}") from None
+    out = _output_directory(args.out)
     stats: dict = {}
     started = time.perf_counter()
     events = visual_events(surface, kinds=kinds, backend=args.backend, workers=args.workers,
@@ -212,6 +237,57 @@ def _events(args) -> int:
     return 0
 
 
+def _output_directory(text: str) -> Path:
+    out = Path(text)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"--out: cannot create {text!r}: {exc.strerror}") from None
+    return out
+
+
+def _graph(args) -> int:
+    from .figures import aspects_figure, events_figure, regions_figure
+    from .graph import aspect_graph
+    from .visual_events import load_events
+
+    surface = load_surface(args.surface, None, args.seed)
+    kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
+    events = None if args.events is None else load_events(args.events)
+    out = _output_directory(args.out)
+    started = time.perf_counter()
+    graph = aspect_graph(surface, opaque=not args.transparent, backend=args.backend, workers=args.workers,
+                         scheduler=args.scheduler, seed=args.seed, kinds=kinds, events=events,
+                         report=lambda line: print(line, file=sys.stderr, flush=True))
+    if graph.rank != 0:             # an MPI worker rank: rank 0 reports
+        return 0
+    written = graph.write(out)
+    written.append(events_figure(surface, graph.events, out / "surface.png"))
+    written.append(regions_figure(graph, out / "regions.png"))
+    written.append(aspects_figure(graph, [r.aspect for r in graph.regions], out / "aspects.png"))
+    keys = {r.aspect.key for r in graph.regions}
+    timings = ", ".join(f"{k} {v:.1f} s" for k, v in graph.timings.items())
+    print(f"{surface.name} ({'opaque' if graph.opaque else 'transparent'}): {len(graph.regions)} regions, "
+          f"{len(keys)} distinct aspects, {len(graph.edges)} adjacencies in {time.perf_counter() - started:.1f} s "
+          f"({timings}); wrote {', '.join(str(p) for p in written)}")
+    return 0
+
+
+def _aspect(args) -> int:
+    from .aspects import aspect_at
+
+    surface = load_surface(args.surface, None, args.seed)
+    print(json.dumps(aspect_at(surface, args.view, opaque=not args.transparent, seed=args.seed).to_dict()))
+    return 0
+
+
+def _locate(args) -> int:
+    from .graph import AspectGraph
+
+    print(AspectGraph.read(args.graph).locate(args.view))
+    return 0
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -222,6 +298,12 @@ def main(argv=None) -> int:
             return _curve(args)
         if args.command == "events":
             return _events(args)
+        if args.command == "graph":
+            return _graph(args)
+        if args.command == "aspect":
+            return _aspect(args)
+        if args.command == "locate":
+            return _locate(args)
     except AspectDistError as exc:
         print(f"aspect-dist: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

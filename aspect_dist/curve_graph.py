@@ -102,7 +102,7 @@ class CurveGraph:
                     ends.append(end)
         arcs = []
         if starts:
-            lines, ok = tracer.march(np.array(starts), np.array(c_from), np.array(c_to))
+            lines, ok, _ = tracer.march(np.array(starts), np.array(c_from), np.array(c_to))
             if not ok.all():
                 raise SolveError(f"curve: {int((~ok).sum())} branch(es) could not be followed to the "
                                  "end of their interval")

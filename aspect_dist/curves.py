@@ -7,7 +7,7 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
    without expanding the determinant.  Solved from a total-degree start, or, when the
    variables fall into groups, from the multihomogeneous start of the groups and ``v``.
 2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j`` (of the variables whose faces
-   it may cross).
+   it may cross), by parameter homotopies from one generic complex hyperplane ``X_j = c*``.
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
    parameter homotopies from one generic complex slice (``c`` is the parameter).
 4. *Marching* (:mod:`.marching`): from each real midpoint sample towards both ends of its
@@ -31,6 +31,7 @@ from .start_systems import bezout_number
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
+SAMPLED_SLICES = 48    # slices of a trace whose critical points are found by sampling
 
 
 def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -54,6 +55,17 @@ def _real_points(X: np.ndarray, lo, hi) -> np.ndarray:
     return R[((R >= lo - pad) & (R <= hi + pad)).all(axis=1)]
 
 
+def _distinct(X: np.ndarray, lo, hi) -> np.ndarray:
+    """The rows of ``X`` in the box, those closer than :data:`MERGE_TOL` of the box merged."""
+    X = _real_points(X.astype(np.complex128), lo, hi)
+    size = float(np.abs(hi - lo).max())
+    kept = []
+    for x in X:
+        if all(np.abs(x - y).max() > MERGE_TOL * size for y in kept):
+            kept.append(x)
+    return np.array(kept).reshape(-1, len(lo))
+
+
 class CurveTracer:
     """The sweep of one curve: its systems, solved with the given backend and seed."""
 
@@ -72,6 +84,8 @@ class CurveTracer:
         self.slice_system = PolynomialSystem(self.expressions, variables=others,
                                              parameters=[system.variables[sweep]])
         self.rng = np.random.default_rng(options["seed"])
+        self._generic = None        # (c*, the finite solutions of the generic slice)
+        self._critical_compiled = None
 
     def _full(self, c: float, Y: np.ndarray) -> np.ndarray:
         """Points ``(c, Y)`` with the sweep coordinate put back in its place."""
@@ -83,7 +97,7 @@ class CurveTracer:
         vs = sympy.symbols(f"_v0:{n}")
         P = self.expressions
         J = [[sympy.diff(p, x) for x in self.others] for p in P]
-        a = np.random.default_rng(self.options["seed"]).normal(size=n)
+        a = self._critical_a = np.random.default_rng(self.options["seed"]).normal(size=n)
         eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
         eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
         return PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)), [str(v) for v in vs]
@@ -94,9 +108,10 @@ class CurveTracer:
         result = self._solve(system, **self._start(extra=vs))
         return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
 
-    def path_estimate(self) -> int:
-        """Start paths of the critical, face and generic slice solves (the parameter homotopies
-        of the slices then take one path per finite solution of the generic slice)."""
+    def path_estimate(self, critical: str = "solve") -> int:
+        """Start paths of the critical (unless ``critical="sampled"``), face and generic slice
+        solves (the parameter homotopies then take one path per finite solution of a generic
+        hyperplane section)."""
         def paths(system, extra=()):
             start = self._start(extra)
             if not start:
@@ -109,8 +124,8 @@ class CurveTracer:
             x = self.system.variables[j]
             return PolynomialSystem(self.expressions + [x - sympy.Rational(1, 3)], variables=self.system.variables)
 
-        critical, vs = self.critical_system()
-        return (paths(critical, vs) + sum(2 * paths(hyperplane(j)) for j in self.faces)
+        system, vs = self.critical_system()
+        return ((paths(system, vs) if critical == "solve" else 0) + sum(paths(hyperplane(j)) for j in self.faces)
                 + paths(hyperplane(self.sweep)))
 
     def _start(self, extra=(), without=None) -> dict:
@@ -127,22 +142,35 @@ class CurveTracer:
         return result
 
     def box_points(self) -> np.ndarray:
-        """Real points where the curve meets a face of the box (step 2)."""
+        """Real points where the curve meets a face of the box (step 2): for each variable, one
+        generic complex hyperplane ``X_j = c*`` is solved and moved to ``lo_j`` and ``hi_j``
+        (each face solved directly where an equation involves ``X_j`` alone)."""
         found = []
         for j in self.faces:
             x = self.system.variables[j]
-            for bound in (self.lo[j], self.hi[j]):
-                face = self.expressions + [x - float(bound)]
-                result = self._solve(PolynomialSystem(face, variables=self.system.variables), **self._start())
-                found.append(_real_points(result.solutions(), self.lo, self.hi))
+            others = [v for k, v in enumerate(self.system.variables) if k != j]
+            if any(not (e.free_symbols & set(others)) for e in self.expressions):
+                faces = [self._solve(PolynomialSystem(self.expressions + [x - float(b)], variables=self.system.variables),
+                                     **self._start()).solutions() for b in (self.lo[j], self.hi[j])]
+            else:
+                face = PolynomialSystem(self.expressions, variables=others, parameters=[x])
+                c_star = complex(self.rng.normal(), self.rng.normal())
+                start = self._solve(face, parameters=[c_star], **self._start(without=str(x))).solutions(
+                    only_nonsingular=True)
+                faces = [np.insert(self._solve(face, start_solutions=start, start_parameters=[c_star],
+                                               target_parameters=[float(b)]).solutions(), j, b, axis=1)
+                         for b in (self.lo[j], self.hi[j])] if len(start) else []
+            found += [_real_points(X, self.lo, self.hi) for X in faces]
         return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
 
     def slices(self, values: np.ndarray) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
-        c_star = complex(self.rng.normal(), self.rng.normal())
-        generic = self._solve(self.slice_system, parameters=[c_star],
-                              **self._start(without=str(self.system.variables[self.sweep])))
-        start = generic.solutions(only_nonsingular=True)
+        if self._generic is None:           # solved once, moved to every slice
+            c_star = complex(self.rng.normal(), self.rng.normal())
+            generic = self._solve(self.slice_system, parameters=[c_star],
+                                  **self._start(without=str(self.system.variables[self.sweep])))
+            self._generic = (c_star, generic.solutions(only_nonsingular=True))
+        c_star, start = self._generic
         out = []
         for c in values:
             if not len(start):
@@ -153,23 +181,72 @@ class CurveTracer:
             out.append(_real_points(self._full(c, moved.solutions()), self.lo, self.hi))
         return out
 
-    def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
         """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``, each
         branch a task on the backend (step 4).  Returns the polylines ``(B, K, n + 1)``, stopping
-        just short of ``c_to``, and whether each branch was followed to the end."""
+        just short of ``c_to``, whether each branch was followed to the end, and the points
+        ``(B, n + 1)`` where the others stopped (NaN for the branches followed)."""
         from scheduler import run_march
 
         plan = march_plan(self.slice_system, self.options["seed"])
         c_from, c_to = np.asarray(c_from, dtype=float), np.asarray(c_to, dtype=float)
         self.branches += len(starts)
-        lines, ok = run_march(plan, np.delete(starts, self.sweep, axis=1), c_from, c_to,
-                              backend=self.options["backend"], workers=self.options["workers"],
-                              scheduler=self.options["scheduler"])
+        lines, ok, stops = run_march(plan, np.delete(starts, self.sweep, axis=1), c_from, c_to,
+                                     backend=self.options["backend"], workers=self.options["workers"],
+                                     scheduler=self.options["scheduler"])
         values = c_from[:, None] + MARCH_FRACTIONS[None, :] * (c_to - c_from)[:, None]
-        return np.insert(lines, self.sweep, values, axis=2), ok
+        return np.insert(lines, self.sweep, values, axis=2), ok, np.insert(stops[:, 1:], self.sweep, stops[:, 0], axis=1)
+
+    def sampled_critical_points(self, n_slices: int) -> np.ndarray:
+        """Critical points of the sweep coordinate found without the critical system's start
+        paths: ``Γ`` is sliced at ``n_slices + 1`` evenly spaced values, every real slice point is
+        marched to both neighbouring slices, and where a march stops (the branch turns back or
+        meets another) Newton's method on the critical system, from the stopping point and the
+        null vector of ``J`` there, gives the critical point.  A component of ``Γ`` that meets
+        none of the slices is missed: one narrower than ``1 / n_slices`` of the box."""
+        values = np.linspace(self.lo[self.sweep], self.hi[self.sweep], n_slices + 1)
+        starts, c_from, c_to = [], [], []
+        for k, points in enumerate(self.slices(values)):
+            for p in points:
+                for j in (k - 1, k + 1):
+                    if 0 <= j <= n_slices:
+                        starts.append(p)
+                        c_from.append(values[k])
+                        c_to.append(values[j])
+        if not starts:
+            return np.zeros((0, len(self.lo)))
+        _, ok, stops = self.march(np.array(starts), np.array(c_from), np.array(c_to))
+        found = [self._critical_newton(p) for p in stops[~ok]]
+        return _distinct(np.array([p for p in found if p is not None]).reshape(-1, len(self.lo)), self.lo, self.hi)
+
+    def _critical_newton(self, p: np.ndarray):
+        """The critical point next to ``p`` (Newton on ``P = 0, J v = 0, a · v = 1``), or None."""
+        if self._critical_compiled is None:
+            self._critical_compiled = self.critical_system()[0].compile()
+        n = self.system.n_equations
+        _, J = self.compiled.evaluate(p[None].astype(np.complex128))
+        Jo = np.delete(J[0].real, self.sweep, axis=1)
+        v = np.linalg.svd(Jo)[2][-1]
+        a = self._critical_a
+        if abs(a @ v) < 1e-12:
+            return None
+        y = np.concatenate([p, v / (a @ v)]).astype(np.complex128)
+        for _ in range(30):
+            F, Jc = self._critical_compiled.evaluate(y[None])
+            step = np.linalg.lstsq(Jc[0], F[0], rcond=None)[0]
+            y = y - step
+            if np.abs(step).max() < 1e-13 * (1 + np.abs(y).max()):
+                break
+        x = y[:n + 1]
+        F, _ = self._critical_compiled.evaluate(y[None])
+        if np.abs(F).max() > 1e-8 * (1 + np.abs(y).max()) or np.abs(x.imag).max() > REAL_TOL * (1 + np.abs(x).max()):
+            return None
+        if np.abs(x.real - p).max() > 0.05 * float(np.abs(self.hi - self.lo).max()):
+            return None
+        return x.real
 
 
-def path_estimate(equations, variables, groups=None, faces=None, direction=None) -> int:
+def path_estimate(equations, variables, groups=None, faces=None, direction=None, critical: str = "solve") -> int:
     """How many start paths :func:`trace_curve` will track before the slices' parameter
     homotopies (same arguments; a box is not needed)."""
     system = PolynomialSystem(equations, variables=variables)
@@ -179,11 +256,12 @@ def path_estimate(equations, variables, groups=None, faces=None, direction=None)
     groups = None if groups is None else [[str(v) for v in g] for g in groups]
     m = system.n_variables
     tracer = CurveTracer(system, np.zeros(m), np.ones(m), sweep, {"seed": 0}, groups, face_indices)
-    return tracer.path_estimate()
+    return tracer.path_estimate(critical)
 
 
-def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, backend: str = "serial",
-                workers=None, scheduler: str | None = None, seed: int = 0) -> CurveGraph:
+def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, critical: str = "solve",
+                samples: int = SAMPLED_SLICES, backend: str = "serial", workers=None, scheduler: str | None = None,
+                seed: int = 0) -> CurveGraph:
     """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
 
     Args:
@@ -195,6 +273,11 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
             the equations have lower degrees in groups of variables; default total degree.
         faces: the variables (names) whose box faces the curve may cross; default all.  Leave
             out those the curve is known to stay strictly inside (saves their solves).
+        critical: how the critical points are found: ``"solve"`` — every solution of the
+            critical system (step 1; exact); ``"sampled"`` — from ``samples + 1`` evenly spaced
+            slices (:meth:`CurveTracer.sampled_critical_points`), without the critical system's
+            start paths, missing only components narrower than ``1 / samples`` of the box in the
+            sweep coordinate.
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every polynomial
             solve and every branch's march of the trace runs there.
 
@@ -228,11 +311,18 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         if unknown:
             raise InvalidInputError(f"faces: {', '.join(unknown)} not among the variables {', '.join(names)}")
         face_indices = [names.index(str(v)) for v in faces]
+    if critical not in ("solve", "sampled"):
+        raise InvalidInputError(f"critical: expected 'solve' or 'sampled', got {critical!r}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
     from workers import session
 
     with session(backend, workers, scheduler) as options:
         tracer = CurveTracer(system, lo, hi, sweep, dict(options, seed=seed), groups, face_indices)
-        critical = tracer.critical_points()
+        if critical == "solve":
+            critical = tracer.critical_points()
+        else:
+            critical = tracer.sampled_critical_points(int(samples))
         boundary = tracer.box_points()
         breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))

@@ -1,5 +1,6 @@
-"""Figures (matplotlib, headless): the surface with its event curves (the paper's Fig. 4) and
-the event curves on the view sphere in longitude and latitude."""
+"""Figures (matplotlib, headless): the surface with its event curves (the paper's Fig. 4), the
+event curves on the view sphere in longitude and latitude, the regions of the aspect graph there
+with their sample views (Fig. 5a) and the gallery of their aspects (Fig. 5b)."""
 
 from __future__ import annotations
 
@@ -46,14 +47,26 @@ def _sphere_line(ax, V, **style):
         style.pop("label", None)
 
 
-def events_figure(surface, events, path: Path) -> Path:
-    """Left: the surface (sampled points) with its parabolic and flecnodal curves; right: every
-    event curve on the view sphere.  Written to ``path`` (PNG)."""
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    fig.clf()
+    return path
+
+
+def events_figure(surface, events, path: Path) -> Path:
+    """Left: the surface (sampled points) with its parabolic and flecnodal curves; right: every
+    event curve on the view sphere.  Written to ``path`` (PNG)."""
+    plt = _pyplot()
     fig = plt.figure(figsize=(12, 5.5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     P = surface_points(surface)
@@ -92,7 +105,58 @@ def events_figure(surface, events, path: Path) -> Path:
     if kinds:
         ax2.legend(loc="lower left", fontsize="small")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
+    path = _save(fig, path)
+    plt.close(fig)
+    return path
+
+
+def regions_figure(graph, path: Path) -> Path:
+    """The view sphere in longitude and latitude (the paper's Fig. 5a): the boundaries of the
+    regions coloured by event kind, each region's sample view with its id."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(10, 5.5))
+    kinds = set()
+    for P, kind in graph.boundaries:
+        _sphere_line(ax, np.asarray(P), color=COLOURS.get(kind, "k"), lw=1.5,
+                     label=kind.replace("_", "-") if kind not in kinds else None)
+        kinds.add(kind)
+    lon, lat = longitude_latitude(np.array([r.sample_view for r in graph.regions]).reshape(-1, 3))
+    ax.scatter(lon, lat, s=18, c="k", zorder=3)
+    for r, x, y in zip(graph.regions, lon, lat):
+        ax.annotate(str(r.id), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=8)
+    ax.set_xlim(-np.pi, np.pi)
+    ax.set_ylim(-np.pi / 2, np.pi / 2)
+    ax.set_xlabel("longitude")
+    ax.set_ylabel("latitude")
+    state = "opaque" if graph.opaque else "transparent"
+    ax.set_title(f"{graph.surface.get('name')} ({state}): {len(graph.regions)} regions of the view sphere")
+    if kinds:
+        ax.legend(loc="lower left", fontsize="small")
+    fig.tight_layout()
+    path = _save(fig, path)
+    plt.close(fig)
+    return path
+
+
+def aspects_figure(graph, aspects, path: Path) -> Path:
+    """The gallery of aspects (the paper's Fig. 5b): the drawn contour of each region's aspect
+    seen from its sample view, cusps as dots and junctions as squares."""
+    plt = _pyplot()
+    n = max(len(aspects), 1)
+    cols = min(n, 6)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(2.2 * cols, 2.4 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for ax, region, aspect in zip(axes.ravel(), graph.regions, aspects):
+        for I in aspect.arcs:
+            ax.plot(I[:, 0], I[:, 1], color="k", lw=1)
+        for points, marker in ((aspect.cusp_points, "o"), (aspect.junction_points, "s")):
+            if len(points):
+                ax.scatter(points[:, 0], points[:, 1], s=12, marker=marker, color="tab:red", zorder=3)
+        ax.set_aspect("equal")
+        ax.set_title(f"{region.id}: {aspect.cusps} cusps, {aspect.t_junctions} T", fontsize=8)
+    fig.tight_layout()
+    path = _save(fig, path)
     plt.close(fig)
     return path

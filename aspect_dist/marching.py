@@ -30,18 +30,24 @@ def march(plan: SolvePlan, Y: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
     """Follow the real points ``Y[i]`` of the slices ``c = c_from[i]`` towards ``c_to[i]``.
 
     Returns the polylines ``(B, K, n)`` (real, the non-sweep coordinates at the values
-    ``c_from + MARCH_FRACTIONS * (c_to - c_from)``) and whether each branch was followed.
+    ``c_from + MARCH_FRACTIONS * (c_to - c_from)``), whether each branch was followed, and for a
+    branch that was not, where it stopped: ``(B, n + 1)`` the sweep value then the coordinates
+    (NaN for the branches followed), next to the critical or singular point that stopped it.
     """
     homotopy, _ = plan.build()
     n = plan.n_variables
     c_from, c_to = np.asarray(c_from, dtype=float), np.asarray(c_to, dtype=float)
     X = homotopy.patches.project(np.concatenate([np.asarray(Y, complex), np.ones((len(Y), 1))], axis=1))
     lines, ok = [], np.ones(len(Y), dtype=bool)
+    stops = np.full((len(Y), n + 1), np.nan)
     previous, tangent = c_from, None
     for f in MARCH_FRACTIONS:
         c = c_from + f * (c_to - c_from)
         st = track(homotopy, X, LineSegment(previous, c), dXdt=tangent)
-        ok &= st.status == TrackStatus.DONE
+        failed = ok & (st.status != TrackStatus.DONE)
+        stops[failed, 0] = (previous + st.tau * (c - previous))[failed]
+        stops[failed, 1:] = (st.X[failed, :n] / st.X[failed, n:]).real
+        ok &= ~failed
         X, tangent, previous = st.X, st.dXdt, c
         lines.append((X[:, :n] / X[:, n:]).real)
-    return np.stack(lines, axis=1), ok
+    return np.stack(lines, axis=1), ok, stops

@@ -89,7 +89,7 @@ class ImplicitSurface:
     kind = "implicit"
     variables = XYZ
 
-    def __init__(self, F, *, box=None, name: str | None = None, seed: int = 0):
+    def __init__(self, F, *, box=None, name: str | None = None, seed: int = 0, _checked=None):
         expr = _expression(F, "surface")
         extra = expr.free_symbols - set(XYZ)
         if extra:
@@ -107,9 +107,18 @@ class ImplicitSurface:
         self.seed = seed
         self.gradient = [sympy.diff(self.F, v) for v in XYZ]
         self.hessian = [[sympy.diff(g, v) for v in XYZ] for g in self.gradient]
+        if _checked is not None:           # rebuilt from to_dict(): checked when first built
+            self.bounded, self.box = _checked["bounded"], parse_box(_checked["box"], 3)
+            return
         self._check_smooth(box)
         self.bounded = box is None         # proved bounded (else only the box is studied)
         self.box = parse_box(box, 3) if box is not None else self._bounding_box()
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ImplicitSurface":
+        """The surface described by :meth:`to_dict`, without repeating the checks (a worker
+        rebuilding a surface the scheduling process has checked)."""
+        return cls(d["equation"], name=d["name"], _checked=d)
 
     # -- checks -------------------------------------------------------------------------------
     def _check_smooth(self, box) -> None:
@@ -173,7 +182,7 @@ class ImplicitSurface:
     # -- description --------------------------------------------------------------------------
     def to_dict(self) -> dict:
         return {"kind": self.kind, "equation": str(self.F), "name": self.name, "degree": self.degree,
-                "box": [self.box[0].tolist(), self.box[1].tolist()]}
+                "box": [self.box[0].tolist(), self.box[1].tolist()], "bounded": self.bounded}
 
     def __repr__(self) -> str:
         return f"ImplicitSurface({self.name!r}, degree {self.degree})"

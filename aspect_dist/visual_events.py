@@ -36,6 +36,11 @@ from .surfaces import XYZ, ImplicitSurface
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
 MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
 REFINEMENTS = 4              # rounds of refinement at most
+# how each curve's critical points are found (see trace_curve): the critical systems of the
+# multilocal curves have tens of thousands of start paths (55,024 for a torus's tangent
+# crossings), almost all going to infinity, against a few thousand for all their slices
+CRITICAL = {"parabolic": "solve", "flecnodal": "solve", "tangent_crossing": "sampled",
+            "cusp_crossing": "sampled", "triple_point": "sampled"}
 
 
 @dataclass
@@ -266,11 +271,12 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
             if curve is None:
                 say(f"{name}: none ({why_not})")
                 continue
-            say(f"{name}: about {path_estimate(curve.equations, curve.variables, curve.groups, curve.faces)} "
-                "paths to solve")
+            critical = CRITICAL[name]
+            estimate = path_estimate(curve.equations, curve.variables, curve.groups, curve.faces, critical=critical)
+            say(f"{name}: about {estimate} paths to solve")
             started = time.perf_counter()
             graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
-                                faces=curve.faces, seed=seed, **options)
+                                faces=curve.faces, critical=critical, seed=seed, **options)
             seconds = time.perf_counter() - started
             found = _arc_events(curve, graph, geometry)
             say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {graph.stats['paths']} paths solved, "
@@ -285,3 +291,28 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
 def events_to_json(surface, events: list[VisualEvent]) -> str:
     """The ``aspect-dist events`` document: ``{"surface": ..., "events": [...]}``."""
     return json.dumps({"surface": surface.to_dict(), "events": [e.to_dict() for e in events]}, allow_nan=False)
+
+
+def load_events(path) -> list[VisualEvent]:
+    """The events of an ``events.json`` or ``aspect_graph.json`` written earlier.
+
+    Raises:
+        InvalidInputError: the file cannot be read or does not hold events with their contact curves.
+    """
+    from pathlib import Path
+
+    try:
+        d = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise InvalidInputError(f"events: cannot read {str(path)!r}: {exc.strerror}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InvalidInputError(f"events: {str(path)!r} is not valid JSON ({exc})") from None
+    try:
+        return [VisualEvent(e["kind"], np.array(e["surface_curve"], dtype=float).reshape(-1, 3),
+                            np.array(e["view_curve"], dtype=float).reshape(-1, 3),
+                            [np.array(c, dtype=float).reshape(-1, 3) for c in e["contact_curves"]],
+                            np.array(e.get("critical_points", []), dtype=float).reshape(-1, 3))
+                for e in d["events"]]
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InvalidInputError(f"events: {str(path)!r} does not hold events with their contact curves "
+                                f"(missing or malformed {exc})") from None

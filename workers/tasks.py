@@ -1,4 +1,5 @@
-"""The tasks every backend runs: track one chunk of the paths of a solve, or march curve branches.
+"""The tasks every backend runs: track one chunk of the paths of a solve, march curve branches,
+or compute the aspects of views.
 
 Payloads and results are msgpack bytes of plain data (:mod:`aspect_dist.plain`).  A worker
 keeps the plans it has seen in a per-process cache keyed by their digest, so the compiled
@@ -15,17 +16,18 @@ import time
 import msgpack
 import numpy as np
 
+from aspect_dist.aspects import AspectPlan
 from aspect_dist.path_result import PathResult, ReturnCode
 from aspect_dist.marching import march
 from aspect_dist.plain import pack_array, unpack_array
 from aspect_dist.solve import SolvePlan, track_paths
 from aspect_dist.tracker import PRESETS
 
-_PLANS: dict[str, SolvePlan] = {}
-MAX_PLANS = 16   # plans kept per worker: a long-lived worker serving many solves drops the oldest
+_PLANS: dict[str, SolvePlan | AspectPlan] = {}
+MAX_PLANS = 16   # plans kept per worker: a long-lived worker serving many solves drops the least recently used
 
 
-def encode_plan(plan: SolvePlan) -> tuple[str, bytes]:
+def encode_plan(plan: SolvePlan | AspectPlan) -> tuple[str, bytes]:
     """``(digest, bytes)`` of a plan: the digest names the plan on workers and in checkpoints."""
     data = msgpack.packb(plan.to_dict())
     return hashlib.sha256(data).hexdigest(), data
@@ -39,11 +41,16 @@ def install_plan(plan_bytes: bytes) -> str:
     """
     digest = hashlib.sha256(plan_bytes).hexdigest()
     if digest not in _PLANS:
-        plan = SolvePlan.from_dict(msgpack.unpackb(plan_bytes))
-        if plan.n_paths:
-            track_paths(plan, [0])
-        if len(_PLANS) >= MAX_PLANS:
-            del _PLANS[next(iter(_PLANS))]
+        d = msgpack.unpackb(plan_bytes)
+        if d.get("kind") == "aspects":
+            plan = AspectPlan.from_dict(d).build()
+        else:
+            plan = SolvePlan.from_dict(d)
+            if plan.n_paths:
+                track_paths(plan, [0])
+        solves = [k for k, p in _PLANS.items() if isinstance(p, SolvePlan)]
+        if len(solves) >= MAX_PLANS:        # an aspect plan stays: its tasks run solves of their own
+            del _PLANS[solves[0]]
         _PLANS[digest] = plan
     return digest
 
@@ -59,16 +66,25 @@ def encode_march_task(digest: str, Y: np.ndarray, c_from: np.ndarray, c_to: np.n
                           "to": pack_array(np.asarray(c_to, dtype=np.float64))})
 
 
+def encode_aspect_task(digest: str, views: np.ndarray) -> bytes:
+    return msgpack.packb({"plan": digest, "kind": "aspect", "views": pack_array(np.asarray(views, dtype=np.float64))})
+
+
 def run_task(task: bytes) -> bytes:
-    """Run a task with its installed plan: track a chunk of paths, or march curve branches."""
+    """Run a task with its installed plan: track a chunk of paths, march curve branches, or
+    compute the aspects of views."""
     spec = msgpack.unpackb(task)
-    plan = _PLANS.get(spec["plan"])
+    plan = _PLANS.pop(spec["plan"], None)
     if plan is None:
         raise RuntimeError(f"plan {spec['plan'][:12]} is not installed on worker {os.getpid()}")
+    _PLANS[spec["plan"]] = plan     # the most recently used plan is dropped last
     started = time.perf_counter()
+    if spec.get("kind") == "aspect":
+        return msgpack.packb({"aspects": plan.run(unpack_array(spec["views"])),
+                              "seconds": time.perf_counter() - started})
     if spec.get("kind") == "march":
-        lines, ok = march(plan, unpack_array(spec["Y"]), unpack_array(spec["from"]), unpack_array(spec["to"]))
-        return msgpack.packb({"lines": pack_array(lines), "ok": pack_array(ok),
+        lines, ok, stops = march(plan, unpack_array(spec["Y"]), unpack_array(spec["from"]), unpack_array(spec["to"]))
+        return msgpack.packb({"lines": pack_array(lines), "ok": pack_array(ok), "stops": pack_array(stops),
                               "seconds": time.perf_counter() - started})
     options = None if spec["preset"] == "default" else PRESETS[spec["preset"]]
     results = track_paths(plan, unpack_array(spec["paths"]), options)
