@@ -3,7 +3,9 @@
 The modules, in dependency order, read as the continuation engine (the paper's App. D):
 errors → polynomial systems → batched evaluation → start systems → homotopies → predictor,
 corrector → tracker → endgame → refinement → results → solve; then curve tracing (App. C);
-then the surfaces, their visual event systems (App. A, B) and step 1 of the algorithm (Sect. 3.1).
+then the surfaces, their visual event systems (App. A, B) and step 1 of the algorithm (Sect. 3.1);
+then occlusion (Sect. 3.2), the view sphere's regions (Sect. 3.3), the aspects (Sect. 3.4) and the
+aspect graph that assembles them.
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
@@ -24,6 +26,8 @@ from .surfaces import ImplicitSurface, SingularSurfaceError, UnboundedSurfaceErr
 from .parametric import ParametricSurface
 from .visual_events import VisualEvent, visual_events
 from .examples import example_surface, surface_names
+from .aspects import Aspect, aspect_at, aspects_at
+from .graph import AspectGraph, Region, aspect_graph
 
 __version__ = "0.1.0"
 
@@ -34,5 +38,6 @@ __all__ = [
     "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",
     "solve", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
     "ImplicitSurface", "ParametricSurface", "SingularSurfaceError", "UnboundedSurfaceError", "VisualEvent",
-    "visual_events", "example_surface", "surface_names",
+    "visual_events", "example_surface", "surface_names", "Aspect", "aspect_at", "aspects_at", "AspectGraph",
+    "Region", "aspect_graph",
 ]

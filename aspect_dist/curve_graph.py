@@ -108,8 +108,8 @@ class CurveGraph:
                                  "end of their interval")
             for b in range(0, len(starts), 2):
                 back, forward = lines[b], lines[b + 1]
-                i = _snap(points, slots[ends[b]], back[-1], size)
-                j = _snap(points, slots[ends[b + 1]], forward[-1], size)
+                i = _snap(points, slots[ends[b]], back, size)
+                j = _snap(points, slots[ends[b + 1]], forward, size)
                 polyline = np.concatenate([[points[i]], back[::-1], [starts[b]], forward, [points[j]]])
                 arcs.append([i, j, polyline])
         return cls._contract(names, points, kinds, arcs)
@@ -162,12 +162,16 @@ def _rank_deficient(tracer, p) -> bool:
     return bool(s[-1] <= RANK_TOL * max(s[0], 1.0))
 
 
-def _snap(points, candidates, end, size) -> int:
-    """The slice point a march ended next to."""
+def _snap(points, candidates, line, size) -> int:
+    """The slice point a march (its polyline ``line``) ended next to: within :data:`SNAP_TOL` of
+    the box, or within a few of its last steps (a branch steep in some coordinate, where the
+    march's last point, just short of the hyperplane, is still far from it in that coordinate)."""
     if not candidates:
         raise SolveError("curve: a branch reached a hyperplane without any slice point on it")
+    end = line[-1]
     d = [np.abs(points[c] - end).max() for c in candidates]
     best = int(np.argmin(d))
-    if d[best] > SNAP_TOL * size:
+    reach = max(SNAP_TOL * size, 4 * float(np.abs(line[-1] - line[-2]).max()) if len(line) > 1 else 0.0)
+    if d[best] > reach:
         raise SolveError(f"curve: a branch ended {d[best]:.3g} away from the nearest slice point")
     return candidates[best]

@@ -31,7 +31,8 @@ from .start_systems import bezout_number
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
-SAMPLED_SLICES = 48    # slices of a trace whose critical points are found by sampling
+BOX_TOL = 1e-6         # points this far outside the box (relative to its size) are in it
+SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
 
 
 def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -51,7 +52,7 @@ def _real_points(X: np.ndarray, lo, hi) -> np.ndarray:
     scale = 1 + np.abs(X).max(axis=1)
     real = np.abs(X.imag).max(axis=1) < REAL_TOL * scale
     R = X[real].real
-    pad = 1e-9 * (hi - lo)
+    pad = BOX_TOL * (hi - lo)         # a steep branch's point on a face may lie just beyond it
     return R[((R >= lo - pad) & (R <= hi + pad)).all(axis=1)]
 
 

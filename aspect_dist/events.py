@@ -22,9 +22,13 @@ vanishes, with ``c_k = D^k F(X)[V, ..., V] / k!``.  Every event is a contact con
 
 Dividing ``f`` by the powers of ``s`` and the conditions at ``μ, ν`` by ``ν - μ`` (divided
 differences) removes the excess components ``X_1 = X_2`` and ``X_2 = X_3`` from the equations
-themselves.  What remains on ``μ = 0`` is removed by the saturation ``μ w = 1``; a genuine event
-curve that approaches ``μ = 0`` leaves the box through ``|w| = W``, so the contact points of every
-traced point stay at least ``1 / W`` apart.
+themselves.  For tangent crossings what is left on ``μ = 0`` is a finite set — ``c_2 = c_3 = 0``
+and ``det(N, H V, V) = 0``, flecnodal points where a branch ends as its two contact points merge
+— through which the curve passes into its mirror image under ``(X_1, μ) → (X_1 + μV, -μ)``; the
+branches are kept on ``μ > 0`` (:func:`~aspect_dist.visual_events.visual_events`).  For cusp
+crossings and triple points what remains on ``μ = 0`` (``ν = 0``) is removed by the saturation
+``μ w = 1`` (``ν u = 1``); a genuine event curve that approaches ``μ = 0`` leaves the box through
+``|w| = W``, so the contact points of every traced point stay at least ``1 / W`` apart.
 
 Counting intersections with the line gives the degrees where an event is possible at all:
 contact of order 4 (flecnodal), 2 + 2 (tangent crossing), 3 + 2 (cusp crossing) and 2 + 2 + 2
@@ -166,8 +170,11 @@ def event_curve(surface: ImplicitSurface, name: str) -> EventCurve:
             e = line_coefficients(n)
             DN.append(divided_difference(e, [0, mu]) if len(e) > 1 else sympy.Integer(0))
         det = sympy.expand(sympy.Matrix([N1, DN, V]).det())
-        equations = [c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]), det, unit,
-                     mu * w - 1]
+        equations = [c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]), det, unit]
+        R = 1.01 * size
+        return EventCurve(name, equations, X + V + [mu], [[str(v) for v in X], [str(v) for v in V], ["mu"]],
+                          np.concatenate([lo, vlo, [-R]]), np.concatenate([hi, vhi, [R]]),
+                          xyz_faces + (["mu"] if boxed else []), n_points=2)
     elif name == "cusp_crossing":
         h = c[3:]
         equations = [c[0], c[1], c[2], divided_difference(h, [mu]), divided_difference(h, [mu, mu]), unit,

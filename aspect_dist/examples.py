@@ -34,6 +34,31 @@ SURFACES = {
                "with a waist"),
     "menn": ("z - y**4 - x*y**2 + x**2", ((-0.5, -0.5, -0.5), (0.5, 0.5, 0.5)),
              "Menn's surface z = y^4 + x y^2 - x^2 near the origin (Rieger 1992): parabolic x + 7y^2 = 0"),
+    # The three smooth quartics of the paper's Fig. 4b-d (their equations are not printed there):
+    # shapes built to have the curvature structure the paper describes.  Each keeps a single
+    # mirror plane, so that no event degenerates as it would on a surface of revolution.
+    "bean": ("(x**2 + y**2 + z**2)**2 - (1.8 + 1.5*z)*x**2 + y**2 + 0.2*x**3 - 1", None,
+             "a bean, about 3.2 long (x), 2.1 high (z) and 1.6 thick (y): (x^2 + y^2 + z^2)^2 - 1.8 x^2 + y^2 = 1 "
+             "is an oval, elongated along x and flattened in y, whose top is almost flat in the middle; "
+             "-1.5 z x^2 bends both ends up, which hollows the middle of the top into a saddle, and 0.2 x^3 "
+             "makes the end x < 0 the larger one (the mirror y -> -y is the only symmetry).  The surface is "
+             "convex except one hyperbolic patch, a band over the top of the middle bounded by a single closed "
+             "parabolic curve: the paper's Fig. 4b, 'a hyperbolic patch within a larger convex region'"),
+    "squash": ("(x**2 + y**2 + z**2)**2 + 2*x**2 + 2.5*y**2 - 2*z**2 + 0.5*z**3 + 0.2*y*z - 1", None,
+               "a squash, about 3.2 long (z) and 1.5 wide: (x^2 + y^2 + z^2)^2 + 2 x^2 + 2.5 y^2 - 2 z^2 = 1 is "
+               "a peanut, two lobes on the z-axis joined by a waist of elliptic section (a Cassini surface "
+               "made anisotropic); 0.5 z^3 makes the lower lobe the larger one and 0.2 y z tilts the waist "
+               "(the mirror x -> -x is the only symmetry).  Two convex lobes are separated by a hyperbolic "
+               "band around the waist, bounded by two closed parabolic curves that surround the two "
+               "flecnodal curves running inside the band: the paper's Fig. 4c"),
+    "dimpled": ("(x**2 + y**2 + z**2)**2 - 2*x**2 - 2.4*y**2 - 0.8*z*(x**2 + y**2) + 0.3*x*z - 1", None,
+                "a dimpled ball, about 3.3 wide and 2.1 high (z): the poles (0, 0, ±1) of (x^2 + y^2 + z^2)^2 "
+                "- b (x^2 + y^2) = 1 are concave when b > 2 (flat when b = 2); here the coefficient of -x^2 is "
+                "2 + 0.8 z and that of -y^2 is 2.4 + 0.8 z, so the top pole is dimpled and the bottom one "
+                "convex, and 0.3 x z tilts the dimple (the mirror y -> -y is the only symmetry).  A concave "
+                "island at the top lies within a hyperbolic annulus between two closed parabolic curves, the "
+                "rest is convex, and the flecnodal curve runs within about 0.01 of the outer parabolic curve: "
+                "the paper's Fig. 4d"),
 }
 
 

@@ -22,6 +22,7 @@ from .rays import RayCaster
 
 OWN_TOL = 1e-3           # roots within this fraction of the diagonal of a contact are that contact
 OVERSHOOT = 2e-4         # radians a cut piece is continued past its cut point
+COINCIDENT_TOL = 1e-4    # radians within which two view sphere polylines run along one curve
 
 
 def _arc_crossings(A0, A1, B0, B1):
@@ -34,7 +35,11 @@ def _arc_crossings(A0, A1, B0, B1):
     p = np.where(np.einsum("ki,ki->k", p, A0 + A1)[:, None] < 0, -p, p)
     on_a = (np.einsum("ki,ki->k", np.cross(A0, p), n1) >= 0) & (np.einsum("ki,ki->k", np.cross(p, A1), n1) >= 0)
     on_b = (np.einsum("ki,ki->k", np.cross(B0, p), n2) >= 0) & (np.einsum("ki,ki->k", np.cross(p, B1), n2) >= 0)
-    ok = on_a & on_b & (norm[:, 0] > 1e-12)
+    # two polylines of one curve (a curve traced twice, or two events along one curve) run
+    # within their chords' sagitta of each other: such segments do not cross
+    u1 = n1 / np.maximum(np.linalg.norm(n1, axis=1, keepdims=True), 1e-300)
+    along = np.maximum(np.abs(np.einsum("ki,ki->k", u1, B0)), np.abs(np.einsum("ki,ki->k", u1, B1))) < COINCIDENT_TOL
+    ok = on_a & on_b & (norm[:, 0] > 1e-12) & ~along
     ang = lambda u, v: np.arctan2(np.linalg.norm(np.cross(u, v), axis=1), np.einsum("ki,ki->k", u, v))
     f = ang(A0, p) / np.maximum(ang(A0, A1), 1e-300)
     return p, np.where(ok, f, np.nan)
@@ -96,7 +101,8 @@ def _pieces(curve: np.ndarray, cuts: list[float]):
 
 def _extended(before: np.ndarray, at: np.ndarray) -> np.ndarray:
     """The point :data:`OVERSHOOT` radians beyond ``at`` on the great circle from ``before``."""
-    t = at - before * (before @ at)
+    d = at - before
+    t = d - (d @ at) * at
     n = np.linalg.norm(t)
     if n < 1e-300:
         return at

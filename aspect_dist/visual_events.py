@@ -209,13 +209,36 @@ def _project(compiled, Y: np.ndarray) -> np.ndarray:
     return Y
 
 
+def _positive_mu(compiled, P: np.ndarray) -> list[np.ndarray]:
+    """The pieces of a tangent-crossing polyline with ``μ > 0``, ending where ``μ = 0`` (the
+    other side is their mirror image, see :mod:`.events`)."""
+    mu = P[:, 6]
+    pieces, current = [], []
+    for k in range(len(P)):
+        if k and (mu[k - 1] > 0) != (mu[k] > 0):
+            f = mu[k - 1] / (mu[k - 1] - mu[k])
+            crossing = _project(compiled, ((1 - f) * P[k - 1] + f * P[k])[None])[0]
+            current.append(crossing)
+            if mu[k - 1] > 0:
+                pieces.append(np.array(current))
+            current = [crossing]
+        if mu[k] > 0:
+            current.append(P[k])
+    if len(current) > 1 and mu[-1] > 0:
+        pieces.append(np.array(current))
+    return [Q for Q in pieces if len(Q) >= 2]
+
+
 def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     special = [n.kind in ("critical", "singular") for n in graph.nodes]
     compiled = PolynomialSystem(curve.equations, variables=curve.variables).compile()
+    pieces = [(arc.points, arc.nodes) for arc in graph.arcs]
+    if curve.name == "tangent_crossing":
+        pieces = [(Q, nodes) for P, nodes in pieces for Q in _positive_mu(compiled, P)]
     events = []
-    for arc in graph.arcs:
-        P, contacts, V = _densified(curve, compiled, arc.points, geometry)
-        ends = [graph.nodes[i].point[None] for i in arc.nodes if special[i]]
+    for points, nodes in pieces:
+        P, contacts, V = _densified(curve, compiled, points, geometry)
+        ends = [graph.nodes[i].point[None] for i in nodes if special[i]]
         ends = geometry.contacts(curve, np.concatenate(ends))[0] if ends else np.zeros((0, 3))
         if curve.name == "parabolic":
             lip = geometry.is_lip(P, V)

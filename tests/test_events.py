@@ -52,9 +52,9 @@ def test_the_torus_bitangent_satisfies_the_tangent_crossing_system():
     X1 = np.array([1.5, 0, np.sqrt(3) / 2])
     mu = 2 * np.linalg.norm(X1)
     V = -X1 / np.linalg.norm(X1)
-    assert np.abs(_values(curve, [*X1, *V, mu, 1 / mu])).max() < 1e-12
+    assert np.abs(_values(curve, [*X1, *V, mu])).max() < 1e-12
     # the same points with a direction that misses X2 do not
-    assert np.abs(_values(curve, [*X1, *V, mu / 2, 2 / mu])).max() > 1e-3
+    assert np.abs(_values(curve, [*X1, *V, mu / 2])).max() > 1e-3
 
 
 def test_the_torus_inner_equator_is_flecnodal():

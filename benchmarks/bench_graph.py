@@ -1,0 +1,46 @@
+"""The aspect graph of each built-in example end to end, on 1 and 2 workers, step by step.
+
+    python benchmarks/bench_graph.py [--examples ellipsoid,torus,bean,squash,dimpled]
+                                     [--workers 1,2] [--transparent]
+
+For each example and worker count, computes the full opaque (or transparent) aspect graph —
+every event curve, occlusion, the view sphere's regions, one aspect per region — and prints the
+seconds of each step (events, occlusion, cells, aspects), the total, the regions and the distinct
+aspects.  One worker is the serial backend, more are the processes backend.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from aspect_dist import PolynomialSystem, solve
+from aspect_dist.examples import example_surface
+from aspect_dist.graph import aspect_graph
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--examples", default="ellipsoid,torus,bean,squash,dimpled")
+    parser.add_argument("--workers", default="1,2")
+    parser.add_argument("--transparent", action="store_true")
+    args = parser.parse_args()
+    solve(PolynomialSystem(["x^2 - 1"]))        # load the compiled kernels first
+    steps = ("events", "occlusion", "cells", "aspects")
+    print(f"{'example':10} {'workers':>7} " + " ".join(f"{s:>9}" for s in steps)
+          + f" {'total s':>8} {'regions':>7} {'aspects':>7}")
+    for name in args.examples.split(","):
+        surface = example_surface(name)
+        for workers in map(int, args.workers.split(",")):
+            backend = "serial" if workers == 1 else "processes"
+            started = time.perf_counter()
+            g = aspect_graph(surface, opaque=not args.transparent, backend=backend,
+                             workers=None if workers == 1 else workers)
+            total = time.perf_counter() - started
+            keys = {r.aspect.key for r in g.regions}
+            print(f"{name:10} {workers:7d} " + " ".join(f"{g.timings[s]:9.1f}" for s in steps)
+                  + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
