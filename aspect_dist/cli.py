@@ -86,6 +86,9 @@ def build_parser() -> argparse.ArgumentParser:
     events.add_argument("--kinds", default=None,
                         help="the event curves to trace, comma separated (default all: parabolic, flecnodal, "
                         "tangent_crossing, cusp_crossing, triple_point)")
+    events.add_argument("--critical", choices=("sampled", "solve"), default="sampled",
+                        help="find the critical points of each event curve from slices (default) or by "
+                        "solving the critical system (exact, much slower for tangent crossings)")
     events.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves run")
     events.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
     events.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
@@ -100,6 +103,8 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
     graph.add_argument("--transparent", action="store_true", help="keep the occluded events (a transparent object)")
     graph.add_argument("--kinds", default=None, help="the event curves to trace (default all)")
+    graph.add_argument("--critical", choices=("sampled", "solve"), default="sampled",
+                       help="how the event curves' critical points are found (see events)")
     graph.add_argument("--events", metavar="FILE", default=None,
                        help="reuse the events of an earlier run (its events.json or aspect_graph.json)")
     graph.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves and aspects run")
@@ -222,7 +227,7 @@ def _events(args) -> int:
     out = _output_directory(args.out)
     stats: dict = {}
     started = time.perf_counter()
-    events = visual_events(surface, kinds=kinds, backend=args.backend, workers=args.workers,
+    events = visual_events(surface, kinds=kinds, critical=args.critical, backend=args.backend, workers=args.workers,
                            scheduler=args.scheduler, seed=args.seed, stats=stats,
                            report=lambda line: print(line, file=sys.stderr, flush=True))
     if stats.get("rank", 0) != 0:           # an MPI worker rank: rank 0 reports
@@ -257,7 +262,7 @@ def _graph(args) -> int:
     out = _output_directory(args.out)
     started = time.perf_counter()
     graph = aspect_graph(surface, opaque=not args.transparent, backend=args.backend, workers=args.workers,
-                         scheduler=args.scheduler, seed=args.seed, kinds=kinds, events=events,
+                         scheduler=args.scheduler, seed=args.seed, kinds=kinds, critical=args.critical, events=events,
                          report=lambda line: print(line, file=sys.stderr, flush=True))
     if graph.rank != 0:             # an MPI worker rank: rank 0 reports
         return 0

@@ -33,6 +33,7 @@ REAL_TOL = 1e-7        # relative imaginary part below which a point counts as r
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
 BOX_TOL = 1e-6         # points this far outside the box (relative to its size) are in it
 SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
+SEED_SLICES = 8        # slices in each of the sweep variable's group-mates, when sampling
 
 
 def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -142,26 +143,28 @@ class CurveTracer:
         self.paths += result.n_paths
         return result
 
+    def sections(self, j: int, values) -> list[np.ndarray]:
+        """Real points of ``Γ ∩ {X_j = c}`` in the box for each value: one generic complex
+        hyperplane ``X_j = c*`` is solved and moved to each (solved directly where an equation
+        involves ``X_j`` alone)."""
+        x = self.system.variables[j]
+        others = [v for k, v in enumerate(self.system.variables) if k != j]
+        if any(not (e.free_symbols & set(others)) for e in self.expressions):
+            return [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
+                                                              variables=self.system.variables),
+                                             **self._start()).solutions(), self.lo, self.hi) for c in values]
+        face = PolynomialSystem(self.expressions, variables=others, parameters=[x])
+        c_star = complex(self.rng.normal(), self.rng.normal())
+        start = self._solve(face, parameters=[c_star], **self._start(without=str(x))).solutions(only_nonsingular=True)
+        if not len(start):
+            return [np.zeros((0, len(self.lo))) for _ in values]
+        return [_real_points(np.insert(self._solve(face, start_solutions=start, start_parameters=[c_star],
+                                                   target_parameters=[float(c)]).solutions(), j, c, axis=1),
+                             self.lo, self.hi) for c in values]
+
     def box_points(self) -> np.ndarray:
-        """Real points where the curve meets a face of the box (step 2): for each variable, one
-        generic complex hyperplane ``X_j = c*`` is solved and moved to ``lo_j`` and ``hi_j``
-        (each face solved directly where an equation involves ``X_j`` alone)."""
-        found = []
-        for j in self.faces:
-            x = self.system.variables[j]
-            others = [v for k, v in enumerate(self.system.variables) if k != j]
-            if any(not (e.free_symbols & set(others)) for e in self.expressions):
-                faces = [self._solve(PolynomialSystem(self.expressions + [x - float(b)], variables=self.system.variables),
-                                     **self._start()).solutions() for b in (self.lo[j], self.hi[j])]
-            else:
-                face = PolynomialSystem(self.expressions, variables=others, parameters=[x])
-                c_star = complex(self.rng.normal(), self.rng.normal())
-                start = self._solve(face, parameters=[c_star], **self._start(without=str(x))).solutions(
-                    only_nonsingular=True)
-                faces = [np.insert(self._solve(face, start_solutions=start, start_parameters=[c_star],
-                                               target_parameters=[float(b)]).solutions(), j, b, axis=1)
-                         for b in (self.lo[j], self.hi[j])] if len(start) else []
-            found += [_real_points(X, self.lo, self.hi) for X in faces]
+        """Real points where the curve meets a face of the box (step 2)."""
+        found = [X for j in self.faces for X in self.sections(j, [self.lo[j], self.hi[j]])]
         return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
 
     def slices(self, values: np.ndarray) -> list[np.ndarray]:
@@ -198,22 +201,34 @@ class CurveTracer:
         values = c_from[:, None] + MARCH_FRACTIONS[None, :] * (c_to - c_from)[:, None]
         return np.insert(lines, self.sweep, values, axis=2), ok, np.insert(stops[:, 1:], self.sweep, stops[:, 0], axis=1)
 
-    def sampled_critical_points(self, n_slices: int) -> np.ndarray:
+    def sampled_critical_points(self, n_slices: int, seeds=(), n_seeds: int = SEED_SLICES) -> np.ndarray:
         """Critical points of the sweep coordinate found without the critical system's start
-        paths: ``Γ`` is sliced at ``n_slices + 1`` evenly spaced values, every real slice point is
-        marched to both neighbouring slices, and where a march stops (the branch turns back or
+        paths: ``Γ`` is sliced at ``n_slices + 1`` evenly spaced values, and also at ``n_seeds``
+        values of each variable in ``seeds``; every real point is marched in the sweep
+        coordinate to the neighbouring slices, and where a march stops (the branch turns back or
         meets another) Newton's method on the critical system, from the stopping point and the
-        null vector of ``J`` there, gives the critical point.  A component of ``Γ`` that meets
-        none of the slices is missed: one narrower than ``1 / n_slices`` of the box."""
-        values = np.linspace(self.lo[self.sweep], self.hi[self.sweep], n_slices + 1)
+        null vector of ``J`` there, gives the critical point.  A component of ``Γ`` is missed
+        only if it meets none of the slices: narrower than ``1 / n_slices`` of the box in the
+        sweep coordinate and than ``1 / n_seeds`` in every seed variable."""
+        s = self.sweep
+        values = np.linspace(self.lo[s], self.hi[s], n_slices + 1)
         starts, c_from, c_to = [], [], []
-        for k, points in enumerate(self.slices(values)):
+
+        def towards_neighbours(p, at):
+            below, above = values[values < at - MERGE_TOL], values[values > at + MERGE_TOL]
+            for c in ([below[-1]] if len(below) else []) + ([above[0]] if len(above) else []):
+                starts.append(p)
+                c_from.append(at)
+                c_to.append(c)
+
+        for c, points in zip(values, self.slices(values)):
             for p in points:
-                for j in (k - 1, k + 1):
-                    if 0 <= j <= n_slices:
-                        starts.append(p)
-                        c_from.append(values[k])
-                        c_to.append(values[j])
+                towards_neighbours(p, c)
+        for j in seeds:
+            inner = np.linspace(self.lo[j], self.hi[j], n_seeds + 2)[1:-1]
+            for points in self.sections(j, inner):
+                for p in points:
+                    towards_neighbours(p, p[s])
         if not starts:
             return np.zeros((0, len(self.lo)))
         _, ok, stops = self.march(np.array(starts), np.array(c_from), np.array(c_to))
@@ -276,9 +291,11 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
             out those the curve is known to stay strictly inside (saves their solves).
         critical: how the critical points are found: ``"solve"`` — every solution of the
             critical system (step 1; exact); ``"sampled"`` — from ``samples + 1`` evenly spaced
-            slices (:meth:`CurveTracer.sampled_critical_points`), without the critical system's
-            start paths, missing only components narrower than ``1 / samples`` of the box in the
-            sweep coordinate.
+            slices and :data:`SEED_SLICES` slices in each other variable of the sweep
+            variable's group (:meth:`CurveTracer.sampled_critical_points`), without the
+            critical system's start paths, missing only components narrower than
+            ``1 / samples`` of the box in the sweep coordinate and ``1 / SEED_SLICES`` in each of
+            those variables.
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every polynomial
             solve and every branch's march of the trace runs there.
 
@@ -323,7 +340,9 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         if critical == "solve":
             critical = tracer.critical_points()
         else:
-            critical = tracer.sampled_critical_points(int(samples))
+            group = next((g for g in groups if names[sweep] in g), names) if groups else names
+            seeds = [names.index(v) for v in group if v != names[sweep]]
+            critical = tracer.sampled_critical_points(int(samples), seeds)
         boundary = tracer.box_points()
         breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))

@@ -144,7 +144,8 @@ class AspectGraph:
 
 
 def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", workers=None,
-                 scheduler: str | None = None, seed: int = 0, kinds=None, events=None, report=None) -> AspectGraph:
+                 scheduler: str | None = None, seed: int = 0, kinds=None, critical: str = "sampled", events=None,
+                 report=None) -> AspectGraph:
     """The aspect graph of the solid bounded by ``surface`` (an implicit surface).
 
     Args:
@@ -152,8 +153,8 @@ def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", worke
         opaque: eliminate the occluded events (step 2); False gives the transparent object's graph.
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every solve, march
             and region's aspect runs there.
-        kinds: the event curves to trace (default all; see
-            :func:`~aspect_dist.visual_events.visual_events`).
+        kinds, critical: the event curves to trace (default all) and how their critical points
+            are found (see :func:`~aspect_dist.visual_events.visual_events`).
         events: visual events already computed for this surface (then none is traced).
         report: called with one line of text as each step starts and ends.
 
@@ -173,7 +174,7 @@ def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", worke
     with session(backend, workers, scheduler) as options:
         started = time.perf_counter()
         if events is None:
-            events = visual_events(surface, kinds=kinds, seed=seed, report=report, **options)
+            events = visual_events(surface, kinds=kinds, critical=critical, seed=seed, report=report, **options)
         timings["events"] = time.perf_counter() - started
         say(f"events: {len(events)} arcs in {timings['events']:.1f} s")
 

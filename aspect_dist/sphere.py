@@ -6,10 +6,13 @@ polylines of the curves.  They are seen in a longitude/latitude chart ``(λ, φ)
 poles; each polyline segment (subdivided along its great circle if longer than
 :data:`MAX_STEP`) is a straight segment of the chart, split where it crosses the seam ``λ = ±π``.
 
-0. *Clean-up*: where curves coincide within :data:`COINCIDE_TOL` (a curve traced twice, or a
-   circle that is both a parabolic and a flecnodal curve) one geometry is kept, carrying all the
-   labels; a piece that leaves a kept curve starts on it, at a vertex inserted there.  Vertices
-   closer than :data:`SNAP_TOL` are snapped together.
+0. *Clean-up*: where curves coincide within :data:`COINCIDE_TOL` (a curve traced twice or in
+   overlapping pieces, a circle that is both a parabolic and a flecnodal curve) one geometry is
+   kept, carrying all the labels: a curve is dropped where the kept ones run along it without a
+   gap, and the rest of it starts and ends on them, at their vertices or at vertices inserted
+   there.  So pieces that together cover a curve (overlapping, abutting, with other vertices,
+   in any order) separate the regions that one copy of it does, and an arc ending on a curve
+   meets it, whichever comes first.  Vertices closer than :data:`SNAP_TOL` are snapped together.
 1. *Extremal points* (step 3.1): for polylines, the vertices.
 2. *Intersections* (step 3.2): between consecutive vertex longitudes every segment is linear, so
    two segments cross there exactly when their latitude order differs at the two ends.  Both
@@ -193,8 +196,8 @@ def decompose_sphere(curves: list[np.ndarray], labels: list[str], *, seed: int =
 
     Args:
         curves: polylines, each a ``(K, 3)`` array of unit vectors (``K >= 2``), closed when
-            its ends meet (within :data:`SNAP_TOL`, or within about two segment lengths), else
-            open (a dangling piece, which separates no regions).
+            the last point is the first (within :data:`SNAP_TOL`), else open: an open curve
+            separates regions only together with the curves it ends on or overlaps.
         labels: one label (the visual event kind) per curve.
         seed: seeds the random rotation of the chart; the regions do not depend on it (up to
             the polylines' discretisation).
@@ -495,9 +498,10 @@ def _densified(pts: np.ndarray) -> np.ndarray:
 def _merge_coincident(curves: list[np.ndarray], labels: list[str]):
     """The curves with each geometry once (clean-up before step 3.1).
 
-    Curve by curve, the vertices within :data:`COINCIDE_TOL` of the pieces kept so far are
-    dropped and the curve's label is added to the kept segments along it; each remaining piece
-    that leaves a kept piece starts on it, at a point inserted into the kept piece.
+    Curve by curve, the stretches along which the pieces kept so far run are dropped
+    (:func:`_uncovered`) and the curve's label is added to the kept segments along it; what is
+    left of it starts and ends on the kept pieces, at their vertices or at points inserted
+    into them.
 
     Returns:
         ``(pieces, seg_sets, label_sets)``: the polylines, the label set (an index into
@@ -586,19 +590,19 @@ def _uncovered(pts: np.ndarray, pieces: list[np.ndarray], inserts: dict) -> list
     kept, pos = kept[near], pos[near] % n if closed else pos[near]
 
     # the points along pts, its vertices then the kept ones: on the kept pieces or not, at kept
-    # vertex k or else inside kept segment k, on the kept segments lo..hi
+    # vertex ref or else inside kept segment ref, on the kept segments lo..hi
     on = np.r_[moved, np.ones(len(kept), bool)]
     if not on.any():
         return [pts]
     at_vertex = np.r_[moved & (vertex >= 0), np.ones(len(kept), bool)]
-    k = np.r_[np.where(vertex >= 0, vertex, g), kept]
-    lo = np.where(at_vertex, k - (k > first[k]), k)
-    hi = np.where(at_vertex, k - (k == last[k]), k)
+    ref = np.r_[np.where(vertex >= 0, vertex, g), kept]
+    lo = np.where(at_vertex, ref - (ref > first[ref]), ref)
+    hi = np.where(at_vertex, ref - (ref == last[ref]), ref)
     lo[~on], hi[~on] = 0, -1
     order = np.argsort(np.r_[np.arange(n), pos], kind="stable")
     a, b = order, np.roll(order, -1)                    # consecutive points (the last with the first)
     one_segment = np.maximum(lo[a], lo[b]) <= np.minimum(hi[a], hi[b])
-    one_vertex = at_vertex[a] & at_vertex[b] & (np.linalg.norm(points[k[a]] - points[k[b]], axis=1) <= SNAP_TOL)
+    one_vertex = at_vertex[a] & at_vertex[b] & (np.linalg.norm(points[ref[a]] - points[ref[b]], axis=1) <= SNAP_TOL)
     joined = on[a] & on[b] & (one_segment | one_vertex)
     if closed:              # start after a covered stretch, or else at (and back to) a point on the pieces
         if joined.any():
@@ -616,7 +620,7 @@ def _uncovered(pts: np.ndarray, pieces: list[np.ndarray], inserts: dict) -> list
         run = []
         for i in order[start:stop]:
             if at_vertex[i]:
-                run.append(points[k[i]])
+                run.append(points[ref[i]])
             elif not on[i]:
                 run.append(pts[i])
             else:

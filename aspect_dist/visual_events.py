@@ -36,11 +36,6 @@ from .surfaces import XYZ, ImplicitSurface
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
 MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
 REFINEMENTS = 4              # rounds of refinement at most
-# how each curve's critical points are found (see trace_curve): the critical systems of the
-# multilocal curves have tens of thousands of start paths (55,024 for a torus's tangent
-# crossings), almost all going to infinity, against a few thousand for all their slices
-CRITICAL = {"parabolic": "solve", "flecnodal": "solve", "tangent_crossing": "sampled",
-            "cusp_crossing": "sampled", "triple_point": "sampled"}
 
 
 @dataclass
@@ -252,8 +247,9 @@ def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     return events
 
 
-def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "serial", workers=None,
-                  scheduler: str | None = None, seed: int = 0, report=None, stats=None) -> list[VisualEvent]:
+def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "sampled", backend: str = "serial",
+                  workers=None, scheduler: str | None = None, seed: int = 0, report=None,
+                  stats=None) -> list[VisualEvent]:
     """Every visual event of ``surface``: its arcs on the surface and on the view sphere.
 
     Args:
@@ -261,6 +257,10 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
         kinds: the event curves to trace (names from :data:`~aspect_dist.events.EVENT_CURVES`);
             default all of them (for a parametric surface the local ones).  A curve that the
             degree rules out (see :mod:`.events`) is not traced.
+        critical: how each trace finds its critical points (see
+            :func:`~aspect_dist.curves.trace_curve`): ``"sampled"`` — from slices, without the
+            critical systems' start paths (for a quartic's tangent crossings 55,024 of them,
+            almost all ending at infinity); ``"solve"`` — every root of the critical system.
         backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every solve and march
             of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
@@ -282,6 +282,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
     else:
         raise InvalidInputError(f"surface: expected an ImplicitSurface or a ParametricSurface, got "
                                 f"{type(surface).__name__}")
+    if critical not in ("sampled", "solve"):
+        raise InvalidInputError(f"critical: expected 'sampled' or 'solve', got {critical!r}")
     unknown = [k for k in names if k not in EVENT_CURVES]
     if unknown:
         raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
@@ -294,7 +296,6 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, backend: str = "seria
             if curve is None:
                 say(f"{name}: none ({why_not})")
                 continue
-            critical = CRITICAL[name]
             estimate = path_estimate(curve.equations, curve.variables, curve.groups, curve.faces, critical=critical)
             say(f"{name}: about {estimate} paths to solve")
             started = time.perf_counter()

@@ -142,3 +142,14 @@ def test_bad_input(kwargs, error, message):
 def test_same_graph_on_a_local_cluster_started_for_the_trace(graphs):
     g = trace_curve(["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2), backend="dask", workers=2)
     assert g.to_json() == graphs["lemniscate"].to_json()
+
+
+def test_sampled_critical_points_find_a_loop_between_the_slices():
+    """A loop 0.02 wide in the sweep coordinate, between two of the 25 slices of [-2, 2]: found by
+    the slices in the other variables, with the same critical points as the exact solve."""
+    equations = ["10000*(x - 0.06)^2 + y^2 - 1", "z - y/3"]
+    exact = trace_curve(equations, ["x", "y", "z"], (-2, 2), faces=[])
+    sampled = trace_curve(equations, ["x", "y", "z"], (-2, 2), faces=[], critical="sampled")
+    assert exact.n_components == sampled.n_components == 1
+    assert sorted(n.point[0] for n in sampled.nodes) == pytest.approx([0.05, 0.07], abs=1e-9)
+    assert sampled.stats["critical_points"] == exact.stats["critical_points"] == 2

@@ -165,9 +165,9 @@ def test_circles_covered_by_overlapping_arcs(seed, twin):
     rng = np.random.default_rng(seed)
     arcs = {d: covering_arcs(d, rng) for d in TORUS_LATITUDES}
     curves = [(a, "parabolic") for d in TORUS_LATITUDES for a in arcs[d]]
-    twinned = TORUS_LATITUDES[rng.integers(len(TORUS_LATITUDES))]
     if twin:
-        curves.append((max(arcs[twinned], key=len)[::-1], "flecnodal"))
+        twinned = int(rng.integers(len(TORUS_LATITUDES)))
+        curves.append((max(arcs[TORUS_LATITUDES[twinned]], key=len)[::-1], "flecnodal"))
     curves = [curves[i] for i in rng.permutation(len(curves))]
     cells = decompose_sphere([c for c, _ in curves], [label for _, label in curves], seed=seed)
     assert len(cells.regions) == 6
@@ -179,8 +179,9 @@ def test_circles_covered_by_overlapping_arcs(seed, twin):
     chain = [tuple(sorted(pair)) for pair in itertools.pairwise(ids)]
     expected = {(i, j, "parabolic") for i, j in chain}
     if twin:
-        expected.add(chain[TORUS_LATITUDES.index(twinned)] + ("flecnodal",))
+        expected.add(chain[twinned] + ("flecnodal",))
     assert set(cells.edges) == expected and len(cells.edges) == len(expected)
+    assert {(*sorted(sides), label) for _, label, sides in cells.boundaries()} == expected
 
 
 def test_two_great_circles_through_poles_and_seam():
@@ -223,6 +224,8 @@ def test_arcs_ending_on_curves():
     two = decompose_sphere(band + [arc(np.linspace(-30, 30, 100), lon) for lon in (10.3, 190.3)], list("aabb"))
     assert len(two.regions) == 4
     assert sorted(r.area for r in two.regions)[:2] == pytest.approx([band_area(-30, 30) / 2] * 2, abs=1e-4)
+    arcs_first = decompose_sphere([arc(np.linspace(-30, 30, 100), lon) for lon in (10.3, 190.3)] + band, list("bbaa"))
+    assert sorted(r.area for r in arcs_first.regions) == pytest.approx(sorted(r.area for r in two.regions), abs=1e-6)
 
 
 def test_coarse_polyline_follows_great_circles():
