@@ -111,9 +111,9 @@ class CurveTracer:
         return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
 
     def path_estimate(self, critical: str = "solve") -> int:
-        """Start paths of the critical (unless ``critical="sampled"``), face and generic slice
-        solves (the parameter homotopies then take one path per finite solution of a generic
-        hyperplane section)."""
+        """Start paths of the critical (or, when ``critical="sampled"``, the seed sections'),
+        face and generic slice solves (the parameter homotopies then take one path per finite
+        solution of a generic hyperplane section)."""
         def paths(system, extra=()):
             start = self._start(extra)
             if not start:
@@ -127,8 +127,15 @@ class CurveTracer:
             return PolynomialSystem(self.expressions + [x - sympy.Rational(1, 3)], variables=self.system.variables)
 
         system, vs = self.critical_system()
-        return ((paths(system, vs) if critical == "solve" else 0) + sum(paths(hyperplane(j)) for j in self.faces)
-                + paths(hyperplane(self.sweep)))
+        first = paths(system, vs) if critical == "solve" else sum(paths(hyperplane(j)) for j in self.seed_variables())
+        return first + sum(paths(hyperplane(j)) for j in self.faces) + paths(hyperplane(self.sweep))
+
+    def seed_variables(self) -> list[int]:
+        """The variables sliced besides the sweep coordinate when the critical points are
+        sampled: the others of the sweep variable's group (all others without groups)."""
+        names = self.system.variable_names
+        group = next((g for g in self.groups if names[self.sweep] in g), names) if self.groups else names
+        return [names.index(v) for v in group if v != names[self.sweep]]
 
     def _start(self, extra=(), without=None) -> dict:
         """Start-system arguments of a solve over the variables (less ``without``) and ``extra``."""
@@ -340,9 +347,7 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         if critical == "solve":
             critical = tracer.critical_points()
         else:
-            group = next((g for g in groups if names[sweep] in g), names) if groups else names
-            seeds = [names.index(v) for v in group if v != names[sweep]]
-            critical = tracer.sampled_critical_points(int(samples), seeds)
+            critical = tracer.sampled_critical_points(int(samples), tracer.seed_variables())
         boundary = tracer.box_points()
         breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))
