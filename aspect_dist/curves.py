@@ -5,7 +5,9 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
 1. *Critical points* of ``X0`` on ``Γ`` (singular points included): ``P = 0``, ``J v = 0``,
    ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
    without expanding the determinant.  Solved from a total-degree start, or, when the
-   variables fall into groups, from the multihomogeneous start of the groups and ``v``.
+   variables fall into groups, from the multihomogeneous start of the groups and ``v`` — or,
+   with ``critical="sampled"``, from evenly spaced slices and the marches between them
+   (:meth:`CurveTracer.sampled_critical_points`), without that system's start paths.
 2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j`` (of the variables whose faces
    it may cross), by parameter homotopies from one generic complex hyperplane ``X_j = c*``.
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
