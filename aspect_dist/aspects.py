@@ -39,6 +39,7 @@ from .errors import InvalidInputError
 from .polynomial import PolynomialSystem
 from .rays import RayCaster
 from .surfaces import XYZ
+from .visual_events import project_onto, subdivided
 
 MAX_STEP = 0.003        # largest step of a contour polyline, over the box diagonal
 HIDDEN_TOL = 1e-6       # ray parameters below -HIDDEN_TOL * diagonal hide a contour point
@@ -128,29 +129,11 @@ class ContourGeometry:
         faces = [] if self.surface.bounded else None
         return trace_curve([self.surface.F, self.G], XYZ, self.surface.box, faces=faces, seed=seed)
 
-    def project(self, Y: np.ndarray) -> np.ndarray:
-        """Rows of ``Y`` moved onto the contour generator (least-norm Gauss–Newton steps)."""
-        for _ in range(NEWTON_STEPS):
-            F, J = self.contour.evaluate(Y.astype(np.complex128))
-            step = np.einsum("kij,kj->ki", np.linalg.pinv(J.real), F.real)
-            Y = Y - step
-            if np.abs(step).max() < 1e-14 * self.size:
-                break
-        return Y
-
     def densified(self, P: np.ndarray) -> np.ndarray:
         """The polyline ``P`` with points added, on the curve, so that no step exceeds
         :data:`MAX_STEP` of the box diagonal."""
         pieces = np.ceil(np.linalg.norm(np.diff(P, axis=0), axis=1) / (MAX_STEP * self.size)).astype(int)
-        if (pieces <= 1).all():
-            return P
-        new = [P[:1]]
-        for k, m in enumerate(pieces):
-            if m > 1:
-                f = np.arange(1, m)[:, None] / m
-                new.append(self.project((1 - f) * P[k] + f * P[k + 1]))
-            new.append(P[k + 1:k + 2])
-        return np.concatenate(new)
+        return P if (pieces <= 1).all() else subdivided(self.contour, P, pieces)
 
     def asymptotic(self, P: np.ndarray) -> np.ndarray:
         """``V^T H V`` at the points ``P``: it vanishes at the cusps."""
@@ -191,7 +174,7 @@ def _with_cusps(geometry: ContourGeometry, P: np.ndarray):
         guess = (1 - f) * P[k] + f * P[k + 1]
         c = geometry.cusp(guess)
         if c is None or np.linalg.norm(c - guess) > np.linalg.norm(P[k + 1] - P[k]):
-            c = geometry.project(guess[None])[0]
+            c = project_onto(geometry.contour, guess[None])[0]
         points.append(P[last:k + 1])
         points.append(c[None])
         cusps.append(k + 1 + len(cusps))

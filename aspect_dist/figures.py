@@ -47,6 +47,17 @@ def _sphere_line(ax, V, **style):
         style.pop("label", None)
 
 
+def _sphere_axes(ax, title: str, legend: bool) -> None:
+    """Longitude and latitude axes over the whole view sphere, with a title (and a legend)."""
+    ax.set_xlim(-np.pi, np.pi)
+    ax.set_ylim(-np.pi / 2, np.pi / 2)
+    ax.set_xlabel("longitude")
+    ax.set_ylabel("latitude")
+    ax.set_title(title)
+    if legend:
+        ax.legend(loc="lower left", fontsize="small")
+
+
 def _pyplot():
     import matplotlib
 
@@ -97,13 +108,7 @@ def events_figure(surface, events, path: Path) -> Path:
                      ls="--" if e.kind == "swallowtail" else "-",
                      label=e.kind.replace("_", "-") if e.kind not in kinds else None)
         kinds.add(e.kind)
-    ax2.set_xlim(-np.pi, np.pi)
-    ax2.set_ylim(-np.pi / 2, np.pi / 2)
-    ax2.set_xlabel("longitude")
-    ax2.set_ylabel("latitude")
-    ax2.set_title("visual events on the view sphere")
-    if kinds:
-        ax2.legend(loc="lower left", fontsize="small")
+    _sphere_axes(ax2, "visual events on the view sphere", bool(kinds))
     fig.tight_layout()
     path = _save(fig, path)
     plt.close(fig)
@@ -124,14 +129,9 @@ def regions_figure(graph, path: Path) -> Path:
     ax.scatter(lon, lat, s=18, c="k", zorder=3)
     for r, x, y in zip(graph.regions, lon, lat):
         ax.annotate(str(r.id), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=8)
-    ax.set_xlim(-np.pi, np.pi)
-    ax.set_ylim(-np.pi / 2, np.pi / 2)
-    ax.set_xlabel("longitude")
-    ax.set_ylabel("latitude")
     state = "opaque" if graph.opaque else "transparent"
-    ax.set_title(f"{graph.surface.get('name')} ({state}): {len(graph.regions)} regions of the view sphere")
-    if kinds:
-        ax.legend(loc="lower left", fontsize="small")
+    _sphere_axes(ax, f"{graph.surface.get('name')} ({state}): {len(graph.regions)} regions of the view sphere",
+                 bool(kinds))
     fig.tight_layout()
     path = _save(fig, path)
     plt.close(fig)

@@ -26,6 +26,7 @@ import numpy as np
 
 from .aspects import Aspect, aspects_at, unit_view
 from .errors import InvalidInputError
+from .plain import read_json
 
 
 @dataclass
@@ -119,12 +120,7 @@ class AspectGraph:
         Raises:
             InvalidInputError: the file cannot be read or is not an aspect graph.
         """
-        try:
-            d = json.loads(Path(path).read_text())
-        except OSError as exc:
-            raise InvalidInputError(f"graph: cannot read {str(path)!r}: {exc.strerror}") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise InvalidInputError(f"graph: {str(path)!r} is not valid JSON ({exc})") from None
+        d = read_json(path, "graph")
         try:
             regions = [Region(int(r["id"]), np.array(r["sample_view"], dtype=float), float(r["area"]), r["aspect"])
                        for r in d["regions"]]

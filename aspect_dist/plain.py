@@ -17,3 +17,22 @@ def pack_array(a: np.ndarray) -> dict:
 
 def unpack_array(p: dict) -> np.ndarray:
     return np.frombuffer(p["data"], dtype=np.dtype(p["dtype"])).reshape(p["shape"]).copy()
+
+
+def read_json(path, what: str):
+    """The JSON document in ``path``.
+
+    Raises:
+        InvalidInputError: the file cannot be read or is not JSON (the message starts with ``what``).
+    """
+    import json
+    from pathlib import Path
+
+    from .errors import InvalidInputError
+
+    try:
+        return json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise InvalidInputError(f"{what}: cannot read {str(path)!r}: {exc.strerror}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise InvalidInputError(f"{what}: {str(path)!r} is not valid JSON ({exc})") from None

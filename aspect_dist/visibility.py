@@ -78,8 +78,9 @@ def _slerp(a, b, f):
 
 
 def _pieces(curve: np.ndarray, cuts: list[float]):
-    """``(start, end)`` index ranges of ``curve`` between cuts and the cut points themselves: each
-    piece is returned as its polyline (cut points included, continued by :data:`OVERSHOOT`)."""
+    """The pieces of ``curve`` between its cut positions (``segment + fraction``): ``(start, end,
+    polyline)`` with the positions where the piece starts and ends, its polyline including the
+    cut points and continued past them by :data:`OVERSHOOT`."""
     positions = sorted(set(round(c, 12) for c in cuts if 0 < c < len(curve) - 1))
     bounds = [0.0] + positions + [float(len(curve) - 1)]
     out = []

@@ -183,18 +183,25 @@ def _densified(curve: EventCurve, compiled, P: np.ndarray, geometry):
         pieces = np.maximum(np.ceil(turn / MAX_TURN), np.ceil(step / MAX_STEP)).astype(int)
         if (pieces <= 1).all():
             break
-        new = [P[:1]]
-        for k, m in enumerate(pieces):
-            if m > 1:
-                f = np.arange(1, m)[:, None] / m
-                new.append(_project(compiled, (1 - f) * P[k] + f * P[k + 1]))
-            new.append(P[k + 1:k + 2])
-        P = np.concatenate(new)
+        P = subdivided(compiled, P, pieces)
     return P, contacts, V
 
 
-def _project(compiled, Y: np.ndarray) -> np.ndarray:
-    """Rows of ``Y`` moved onto ``Ω`` by Gauss–Newton steps ``-J⁺ F`` (least-norm corrections)."""
+def subdivided(compiled, P: np.ndarray, pieces: np.ndarray) -> np.ndarray:
+    """The polyline ``P`` on the curve ``compiled = 0`` with segment ``k`` cut into ``pieces[k]``:
+    the new points interpolated, then moved onto the curve by :func:`project_onto`."""
+    new = [P[:1]]
+    for k, m in enumerate(pieces):
+        if m > 1:
+            f = np.arange(1, m)[:, None] / m
+            new.append(project_onto(compiled, (1 - f) * P[k] + f * P[k + 1]))
+        new.append(P[k + 1:k + 2])
+    return np.concatenate(new)
+
+
+def project_onto(compiled, Y: np.ndarray) -> np.ndarray:
+    """Rows of ``Y`` moved onto the curve ``compiled = 0`` by Gauss–Newton steps ``-J⁺ F``
+    (least-norm corrections, well defined at extremal points too)."""
     for _ in range(8):
         F, J = compiled.evaluate(Y.astype(np.complex128))
         step = np.einsum("kij,kj->ki", np.linalg.pinv(J.real), F.real)
@@ -212,7 +219,7 @@ def _positive_mu(compiled, P: np.ndarray) -> list[np.ndarray]:
     for k in range(len(P)):
         if k and (mu[k - 1] > 0) != (mu[k] > 0):
             f = mu[k - 1] / (mu[k - 1] - mu[k])
-            crossing = _project(compiled, ((1 - f) * P[k - 1] + f * P[k])[None])[0]
+            crossing = project_onto(compiled, ((1 - f) * P[k - 1] + f * P[k])[None])[0]
             current.append(crossing)
             if mu[k - 1] > 0:
                 pieces.append(np.array(current))
@@ -323,14 +330,9 @@ def load_events(path) -> list[VisualEvent]:
     Raises:
         InvalidInputError: the file cannot be read or does not hold events with their contact curves.
     """
-    from pathlib import Path
+    from .plain import read_json
 
-    try:
-        d = json.loads(Path(path).read_text())
-    except OSError as exc:
-        raise InvalidInputError(f"events: cannot read {str(path)!r}: {exc.strerror}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise InvalidInputError(f"events: {str(path)!r} is not valid JSON ({exc})") from None
+    d = read_json(path, "events")
     try:
         return [VisualEvent(e["kind"], np.array(e["surface_curve"], dtype=float).reshape(-1, 3),
                             np.array(e["view_curve"], dtype=float).reshape(-1, 3),

@@ -46,6 +46,18 @@ def band_area(lo_deg: float, hi_deg: float) -> float:
     return 2 * np.pi * (math.sin(math.radians(hi_deg)) - math.sin(math.radians(lo_deg)))
 
 
+def band_ids(cells) -> list[int]:
+    """The regions of the six bands between the torus pattern's latitudes, south to north, each
+    checked to have its band's area."""
+    assert len(cells.regions) == 6
+    bounds = (-90,) + TORUS_LATITUDES + (90,)
+    ids = [cells.locate(arc((lo + hi) / 2, 10.0)[0]) for lo, hi in itertools.pairwise(bounds)]
+    assert sorted(ids) == list(range(6))
+    for i, lo, hi in zip(ids, bounds[:-1], bounds[1:]):
+        assert cells.regions[i].area == pytest.approx(band_area(lo, hi), abs=1e-4)
+    return ids
+
+
 def torus_pattern(extra=(), extra_labels=()):
     return decompose_sphere([latitude_circle(d) for d in TORUS_LATITUDES] + list(extra),
                             ["parabolic"] * len(TORUS_LATITUDES) + list(extra_labels))
@@ -86,12 +98,7 @@ def test_circle_of_latitude():
 
 def test_torus_pattern_bands():
     cells = torus_pattern()
-    assert len(cells.regions) == 6
-    bounds = (-90,) + TORUS_LATITUDES + (90,)
-    ids = [cells.locate(arc((lo + hi) / 2, 10.0)[0]) for lo, hi in itertools.pairwise(bounds)]
-    assert sorted(ids) == list(range(6))
-    for i, lo, hi in zip(ids, bounds[:-1], bounds[1:]):
-        assert cells.regions[i].area == pytest.approx(band_area(lo, hi), abs=1e-4)
+    ids = band_ids(cells)
     chain = {tuple(sorted(pair)) for pair in itertools.pairwise(ids)}
     assert {(i, j) for i, j, _ in cells.edges} == chain and len(cells.edges) == 5
 
@@ -170,12 +177,7 @@ def test_circles_covered_by_overlapping_arcs(seed, twin):
         curves.append((max(arcs[TORUS_LATITUDES[twinned]], key=len)[::-1], "flecnodal"))
     curves = [curves[i] for i in rng.permutation(len(curves))]
     cells = decompose_sphere([c for c, _ in curves], [label for _, label in curves], seed=seed)
-    assert len(cells.regions) == 6
-    bounds = (-90,) + TORUS_LATITUDES + (90,)
-    ids = [cells.locate(arc((lo + hi) / 2, 10.0)[0]) for lo, hi in itertools.pairwise(bounds)]
-    assert sorted(ids) == list(range(6))
-    for i, lo, hi in zip(ids, bounds[:-1], bounds[1:]):
-        assert cells.regions[i].area == pytest.approx(band_area(lo, hi), abs=1e-4)
+    ids = band_ids(cells)
     chain = [tuple(sorted(pair)) for pair in itertools.pairwise(ids)]
     expected = {(i, j, "parabolic") for i, j in chain}
     if twin:
