@@ -2,13 +2,15 @@
 
 The modules, in dependency order, read as the continuation engine (the paper's App. D):
 errors → polynomial systems → batched evaluation → start systems → homotopies → predictor,
-corrector → tracker → endgame → refinement → results → solve; then curve tracing (App. C);
+corrector → tracker → endgame → refinement → results → solve (each solve a batch of tasks for an
+executor, :mod:`.execution`; the task kinds in :mod:`.tasks`); then curve tracing (App. C);
 then the surfaces, their visual event systems (App. A, B) and step 1 of the algorithm (Sect. 3.1);
 then occlusion (Sect. 3.2), the view sphere's regions (Sect. 3.3), the aspects (Sect. 3.4) and the
 aspect graph that assembles them.
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
+from .execution import Executor, InProcessExecutor, executor
 from .polynomial import PolynomialSystem
 from .evaluation import CompiledSystem
 from .phc import parse_phc, read_phc, write_phc
@@ -28,11 +30,13 @@ from .visual_events import VisualEvent, visual_events
 from .examples import example_surface, surface_names
 from .aspects import Aspect, aspect_at, aspects_at
 from .graph import AspectGraph, Region, aspect_graph
+from . import tasks
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "AspectDistError", "InvalidInputError", "SolveError", "SystemFormatError",
+    "AspectDistError", "InvalidInputError", "SolveError", "SystemFormatError", "Executor", "InProcessExecutor",
+    "executor",
     "PolynomialSystem", "CompiledSystem", "parse_phc", "read_phc", "write_phc",
     "TotalDegreeStart", "MultiHomogeneousStart", "Homotopy", "straight_line", "parameter_homotopy",
     "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",

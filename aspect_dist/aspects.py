@@ -36,6 +36,7 @@ import sympy
 from scipy.spatial import cKDTree
 
 from .errors import InvalidInputError
+from .execution import Batch, TaskKind, run_on
 from .polynomial import PolynomialSystem
 from .rays import RayCaster
 from .surfaces import XYZ
@@ -420,19 +421,27 @@ def aspect_from_plain(d: dict) -> Aspect:
                   unpack_array(d["cusp_points"]), unpack_array(d["junction_points"]))
 
 
-def aspects_at(surface, views, *, opaque: bool = True, backend: str = "serial", workers=None,
-               scheduler: str | None = None, seed: int = 0, stats=None) -> list[Aspect]:
-    """:func:`aspect_at` for many views, each view a task on the backend; ``stats`` (a dict) gets
-    the ``rank`` of this process under MPI (0 elsewhere).
+def aspect_items(plan: AspectPlan, items: dict, options: dict) -> dict:
+    """The task of kind ``"aspect"``: the aspects of the views ``items["views"]``, as plain data."""
+    return {"aspects": plan.run(items["views"])}
+
+
+ASPECT = TaskKind("aspect", AspectPlan, aspect_items, max_items=1, prepare=AspectPlan.build)
+
+
+def aspects_at(surface, views, *, opaque: bool = True, executor=None, backend: str = "serial", workers=None,
+               scheduler: str | None = None, seed: int = 0) -> list[Aspect]:
+    """:func:`aspect_at` for many views, each view a task on the executor (see
+    :func:`aspect_dist.solve` for ``executor``, ``backend``, ``workers``, ``scheduler``).
 
     Raises:
         InvalidInputError: a view is not three finite numbers or has length 0.
     """
-    from scheduler import run_aspects
-
     views = np.array([unit_view(V, f"views[{k}]") for k, V in enumerate(views)]).reshape(-1, 3)
     plan = AspectPlan(surface.to_dict(), bool(opaque), int(seed))
-    plain, rank = run_aspects(plan, views, backend=backend, workers=workers, scheduler=scheduler)
-    if stats is not None:
-        stats["rank"] = rank
-    return [aspect_from_plain(d) for d in plain]
+
+    def work(ex):
+        plain = ex.gather(Batch(ASPECT, plan, {"views": views}))["aspects"]
+        return [aspect_from_plain(d) for d in plain]
+
+    return run_on(work, executor, backend, workers, scheduler)

@@ -1,6 +1,8 @@
 """The ``aspect-dist`` command line (also ``python -m aspect_dist``).
 
 Every error the user can cause prints one line, ``aspect-dist: error: ...``, and exits with 2.
+This is the one place that chooses an executor: each command opens one (``--backend``,
+``--workers``, ``--scheduler``) and every solve, march and aspect of the command runs on it.
 """
 
 from __future__ import annotations
@@ -55,6 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="address of a running dask scheduler (tcp://HOST:PORT)")
     solve.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     solve.add_argument("--start-system", choices=("total_degree", "multihomogeneous"), default="total_degree")
+    solve.add_argument("--max-paths", type=_positive_int, default=None,
+                       help="refuse a start system with more paths (default 10,000,000)")
     solve.add_argument("--groups", metavar="GROUPS", default=None,
                        help="variable groups for a multihomogeneous start, e.g. 'x,y;z'")
     solve.add_argument("--checkpoint", metavar="PATH", default=None,
@@ -177,19 +181,34 @@ def _emit_json(target: str | None, document: str) -> bool:
     return False
 
 
+def _on_executor(args, work) -> int:
+    """``work(executor)`` on the executor the arguments name, opened for the whole command;
+    under MPI only rank 0 runs it (the other ranks serve its tasks, then return 0)."""
+    from scheduler import open_executor
+
+    with open_executor(args.backend, args.workers, args.scheduler) as ex:
+        if ex.is_root:
+            return work(ex)
+    return 0
+
+
 def _solve(args) -> int:
-    from .solve import solve
+    from .solve import MAX_PATHS, make_plan, solve
 
     groups = None
     if args.groups is not None:
         groups = [[v.strip() for v in g.split(",") if v.strip()] for g in args.groups.split(";")]
     system = _load_system(args.file)
     started = time.perf_counter()
-    result = solve(system, backend=args.backend, workers=args.workers, seed=args.seed,
-                   scheduler=args.scheduler, checkpoint=args.checkpoint,
-                   start_system=args.start_system, variable_groups=groups, progress=True)
-    if result.stats.get("rank", 0) != 0:      # an MPI worker rank: rank 0 reports
-        return 0
+    max_paths = MAX_PATHS if args.max_paths is None else args.max_paths
+    make_plan(system, seed=args.seed, start_system=args.start_system, variable_groups=groups,
+              max_paths=max_paths)                     # bad input is refused before any executor starts
+    return _on_executor(args, lambda ex: _report_solve(args, started, solve(
+        system, executor=ex, seed=args.seed, checkpoint=args.checkpoint, start_system=args.start_system,
+        variable_groups=groups, max_paths=max_paths, progress=True)))
+
+
+def _report_solve(args, started: float, result) -> int:
     elapsed = time.perf_counter() - started
     if not _emit_json(args.json, result.to_json()):
         s, st = result.summary(), result.stats
@@ -206,10 +225,11 @@ def _curve(args) -> int:
     from .curves import trace_curve
 
     variables = [v.strip() for v in args.vars.split(",") if v.strip()]
-    graph = trace_curve(args.equations, variables, tuple(args.box), direction=args.direction,
-                        backend=args.backend, workers=args.workers, scheduler=args.scheduler, seed=args.seed)
-    if graph.rank != 0:             # an MPI worker rank: rank 0 reports
-        return 0
+    return _on_executor(args, lambda ex: _report_curve(args, trace_curve(
+        args.equations, variables, tuple(args.box), direction=args.direction, executor=ex, seed=args.seed)))
+
+
+def _report_curve(args, graph) -> int:
     if _emit_json(args.json, graph.to_json()):
         return 0
     degrees = graph.degrees()
@@ -219,19 +239,21 @@ def _curve(args) -> int:
 
 
 def _events(args) -> int:
-    from .figures import events_figure
-    from .visual_events import events_to_json, visual_events
+    from .visual_events import visual_events
 
     surface = load_surface(args.surface, None if args.box is None else tuple(args.box), args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
     out = _output_directory(args.out)
-    stats: dict = {}
     started = time.perf_counter()
-    events = visual_events(surface, kinds=kinds, critical=args.critical, backend=args.backend, workers=args.workers,
-                           scheduler=args.scheduler, seed=args.seed, stats=stats,
-                           report=lambda line: print(line, file=sys.stderr, flush=True))
-    if stats.get("rank", 0) != 0:           # an MPI worker rank: rank 0 reports
-        return 0
+    return _on_executor(args, lambda ex: _write_events(args, out, surface, started, visual_events(
+        surface, kinds=kinds, critical=args.critical, executor=ex, seed=args.seed,
+        report=lambda line: print(line, file=sys.stderr, flush=True))))
+
+
+def _write_events(args, out: Path, surface, started: float, events) -> int:
+    from .figures import events_figure
+    from .visual_events import events_to_json
+
     (out / "events.json").write_text(events_to_json(surface, events) + "\n")
     figure = events_figure(surface, events, out / "events.png")
     counts: dict = {}
@@ -252,7 +274,6 @@ def _output_directory(text: str) -> Path:
 
 
 def _graph(args) -> int:
-    from .figures import aspects_figure, events_figure, regions_figure
     from .graph import aspect_graph
     from .visual_events import load_events
 
@@ -261,11 +282,14 @@ def _graph(args) -> int:
     events = None if args.events is None else load_events(args.events)
     out = _output_directory(args.out)
     started = time.perf_counter()
-    graph = aspect_graph(surface, opaque=not args.transparent, backend=args.backend, workers=args.workers,
-                         scheduler=args.scheduler, seed=args.seed, kinds=kinds, critical=args.critical, events=events,
-                         report=lambda line: print(line, file=sys.stderr, flush=True))
-    if graph.rank != 0:             # an MPI worker rank: rank 0 reports
-        return 0
+    return _on_executor(args, lambda ex: _write_graph(args, out, surface, started, aspect_graph(
+        surface, opaque=not args.transparent, executor=ex, seed=args.seed, kinds=kinds, critical=args.critical,
+        events=events, report=lambda line: print(line, file=sys.stderr, flush=True))))
+
+
+def _write_graph(args, out: Path, surface, started: float, graph) -> int:
+    from .figures import aspects_figure, events_figure, regions_figure
+
     written = graph.write(out)
     written.append(events_figure(surface, graph.events, out / "surface.png"))
     written.append(regions_figure(graph, out / "regions.png"))

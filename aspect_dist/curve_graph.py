@@ -40,7 +40,6 @@ class CurveGraph:
         self.variables = list(variables)
         self.nodes = nodes
         self.arcs = arcs
-        self.rank = 0       # the MPI rank of the process that traced it (only rank 0 reports)
         self.stats: dict = {}   # paths solved and branches marched by the trace
 
     @property

@@ -12,9 +12,13 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
    it may cross), by parameter homotopies from one generic complex hyperplane ``X_j = c*``.
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
    parameter homotopies from one generic complex slice (``c`` is the parameter).
+
+Each family of sections — the slices, the faces ``X_j = lo_j, hi_j``, the seed sections — is
+one sweep: every start solution moved to every value, one batch of tasks on the executor
+(:func:`aspect_dist.solve.sweep`), not one solve per value.
 4. *Marching* (:mod:`.marching`): from each real midpoint sample towards both ends of its
    interval, tracking the slice's parameter homotopy along real ``c`` (the predictor–corrector of
-   eqs. 20–21, here RK4 and Newton), each branch a task on the backend; each branch ends on the
+   eqs. 20–21, here RK4 and Newton), the branches one batch of tasks; each branch ends on the
    nearest slice point at the end.
 5. *Assembly* into a :class:`~aspect_dist.curve_graph.CurveGraph`.
 """
@@ -26,9 +30,10 @@ import sympy
 
 from .curve_graph import CurveGraph
 from .errors import InvalidInputError
-from .marching import MARCH_FRACTIONS, march_plan
+from .execution import Batch, run_on
+from .marching import MARCH, MARCH_FRACTIONS, march_plan
 from .polynomial import PolynomialSystem
-from .solve import solve
+from .solve import solve, sweep
 from .start_systems import bezout_number
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
@@ -71,15 +76,14 @@ def _distinct(X: np.ndarray, lo, hi) -> np.ndarray:
 
 
 class CurveTracer:
-    """The sweep of one curve: its systems, solved with the given backend and seed."""
+    """The sweep of one curve: its systems, solved on the given executor with the given seed."""
 
-    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, options: dict, groups=None, faces=None):
+    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, executor, seed: int, groups=None, faces=None):
         self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
         self.groups = groups            # variable groups (names), or None for total-degree starts
         self.faces = range(system.n_variables) if faces is None else faces
         self.compiled = system.compile()
-        self.options = options
-        self.rank = 0               # the MPI rank this process has in the solves (0 elsewhere)
+        self.executor, self.seed = executor, seed
         self.paths = 0              # paths tracked by the solves so far
         self.branches = 0           # branches marched so far
         others = [v for j, v in enumerate(system.variables) if j != sweep]
@@ -87,7 +91,7 @@ class CurveTracer:
         self.expressions = [p.as_expr() for p in system.equations]
         self.slice_system = PolynomialSystem(self.expressions, variables=others,
                                              parameters=[system.variables[sweep]])
-        self.rng = np.random.default_rng(options["seed"])
+        self.rng = np.random.default_rng(seed)
         self._generic = None        # (c*, the finite solutions of the generic slice)
         self._critical_compiled = None
 
@@ -101,7 +105,7 @@ class CurveTracer:
         vs = sympy.symbols(f"_v0:{n}")
         P = self.expressions
         J = [[sympy.diff(p, x) for x in self.others] for p in P]
-        a = self._critical_a = np.random.default_rng(self.options["seed"]).normal(size=n)
+        a = self._critical_a = np.random.default_rng(self.seed).normal(size=n)
         eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
         eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
         return PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)), [str(v) for v in vs]
@@ -147,10 +151,17 @@ class CurveTracer:
         return dict(start_system="multihomogeneous", variable_groups=[g for g in groups if g])
 
     def _solve(self, system, **kwargs):
-        result = solve(system, **self.options, **kwargs)
-        self.rank = result.stats.get("rank", 0)
+        result = solve(system, executor=self.executor, seed=self.seed, **kwargs)
         self.paths += result.n_paths
         return result
+
+    def _sweep(self, system, start, c_star: complex, values) -> list[np.ndarray]:
+        """The solutions ``start`` of ``system`` at ``c*`` moved to each value (one batch)."""
+        if not len(start) or not len(values):
+            return [np.zeros((0, system.n_variables), complex) for _ in values]
+        moved = sweep(system, start, [c_star], [[v] for v in values], executor=self.executor, seed=self.seed)
+        self.paths += sum(r.n_paths for r in moved)
+        return [r.solutions() for r in moved]
 
     def sections(self, j: int, values) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X_j = c}`` in the box for each value: one generic complex
@@ -165,11 +176,8 @@ class CurveTracer:
         face = PolynomialSystem(self.expressions, variables=others, parameters=[x])
         c_star = complex(self.rng.normal(), self.rng.normal())
         start = self._solve(face, parameters=[c_star], **self._start(without=str(x))).solutions(only_nonsingular=True)
-        if not len(start):
-            return [np.zeros((0, len(self.lo))) for _ in values]
-        return [_real_points(np.insert(self._solve(face, start_solutions=start, start_parameters=[c_star],
-                                                   target_parameters=[float(c)]).solutions(), j, c, axis=1),
-                             self.lo, self.hi) for c in values]
+        moved = self._sweep(face, start, c_star, [float(c) for c in values])
+        return [_real_points(np.insert(Y, j, c, axis=1), self.lo, self.hi) for c, Y in zip(values, moved)]
 
     def box_points(self) -> np.ndarray:
         """Real points where the curve meets a face of the box (step 2)."""
@@ -184,29 +192,20 @@ class CurveTracer:
                                   **self._start(without=str(self.system.variables[self.sweep])))
             self._generic = (c_star, generic.solutions(only_nonsingular=True))
         c_star, start = self._generic
-        out = []
-        for c in values:
-            if not len(start):
-                out.append(np.zeros((0, len(self.lo))))
-                continue
-            moved = self._solve(self.slice_system, start_solutions=start, start_parameters=[c_star],
-                                target_parameters=[c])
-            out.append(_real_points(self._full(c, moved.solutions()), self.lo, self.hi))
-        return out
+        moved = self._sweep(self.slice_system, start, c_star, [float(c) for c in values])
+        return [_real_points(self._full(c, Y), self.lo, self.hi) for c, Y in zip(values, moved)]
 
     def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
         """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``, each
-        branch a task on the backend (step 4).  Returns the polylines ``(B, K, n + 1)``, stopping
+        branch an item of one batch on the executor (step 4).  Returns the polylines ``(B, K, n + 1)``, stopping
         just short of ``c_to``, whether each branch was followed to the end, and the points
         ``(B, n + 1)`` where the others stopped (NaN for the branches followed)."""
-        from scheduler import run_march
-
-        plan = march_plan(self.slice_system, self.options["seed"])
+        plan = march_plan(self.slice_system, self.seed)
         c_from, c_to = np.asarray(c_from, dtype=float), np.asarray(c_to, dtype=float)
         self.branches += len(starts)
-        lines, ok, stops = run_march(plan, np.delete(starts, self.sweep, axis=1), c_from, c_to,
-                                     backend=self.options["backend"], workers=self.options["workers"],
-                                     scheduler=self.options["scheduler"])
+        items = {"Y": np.delete(starts, self.sweep, axis=1).astype(float), "from": c_from, "to": c_to}
+        done = self.executor.gather(Batch(MARCH, plan, items))
+        lines, ok, stops = done["lines"], done["ok"], done["stops"]
         values = c_from[:, None] + MARCH_FRACTIONS[None, :] * (c_to - c_from)[:, None]
         return np.insert(lines, self.sweep, values, axis=2), ok, np.insert(stops[:, 1:], self.sweep, stops[:, 0], axis=1)
 
@@ -280,13 +279,13 @@ def path_estimate(equations, variables, groups=None, faces=None, direction=None,
     face_indices = None if faces is None else [names.index(str(v)) for v in faces]
     groups = None if groups is None else [[str(v) for v in g] for g in groups]
     m = system.n_variables
-    tracer = CurveTracer(system, np.zeros(m), np.ones(m), sweep, {"seed": 0}, groups, face_indices)
+    tracer = CurveTracer(system, np.zeros(m), np.ones(m), sweep, None, 0, groups, face_indices)
     return tracer.path_estimate(critical)
 
 
 def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, critical: str = "solve",
-                samples: int = SAMPLED_SLICES, backend: str = "serial", workers=None, scheduler: str | None = None,
-                seed: int = 0) -> CurveGraph:
+                samples: int = SAMPLED_SLICES, executor=None, backend: str = "serial", workers=None,
+                scheduler: str | None = None, seed: int = 0) -> CurveGraph:
     """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
 
     Args:
@@ -305,8 +304,8 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
             critical system's start paths, missing only components narrower than
             ``1 / samples`` of the box in the sweep coordinate and ``1 / SEED_SLICES`` in each of
             those variables.
-        backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every polynomial
-            solve and every branch's march of the trace runs there.
+        executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every
+            polynomial solve and every branch's march of the trace runs there.
 
     Raises:
         SystemFormatError: an equation is invalid or not polynomial.
@@ -342,22 +341,20 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         raise InvalidInputError(f"critical: expected 'solve' or 'sampled', got {critical!r}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
         raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
-    from workers import session
-
-    with session(backend, workers, scheduler) as options:
-        tracer = CurveTracer(system, lo, hi, sweep, dict(options, seed=seed), groups, face_indices)
+    def work(ex):
+        tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices)
         if critical == "solve":
-            critical = tracer.critical_points()
+            found = tracer.critical_points()
         else:
-            critical = tracer.sampled_critical_points(int(samples), tracer.seed_variables())
+            found = tracer.sampled_critical_points(int(samples), tracer.seed_variables())
         boundary = tracer.box_points()
-        breaks = np.concatenate([critical[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
+        breaks = np.concatenate([found[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))
         breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
         mids = (breaks[:-1] + breaks[1:]) / 2
-        at_breaks = tracer.slices(breaks)
-        at_mids = tracer.slices(mids)
-        graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at_mids, critical, boundary)
-    graph.rank = tracer.rank
-    graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(critical)}
-    return graph
+        at = tracer.slices(np.concatenate([breaks, mids]))
+        graph = CurveGraph.assemble(tracer, names, breaks, at[:len(breaks)], mids, at[len(breaks):], found, boundary)
+        graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found)}
+        return graph
+
+    return run_on(work, executor, backend, workers, scheduler)

@@ -26,6 +26,7 @@ import numpy as np
 
 from .aspects import Aspect, aspects_at, unit_view
 from .errors import InvalidInputError
+from .execution import run_on
 from .plain import read_json
 
 
@@ -61,7 +62,6 @@ class AspectGraph:
         self.regions, self.edges, self.events = regions, edges, events
         self.boundaries, self.seed = boundaries, seed
         self.timings = timings or {}
-        self.rank = 0               # the MPI rank of the process that built it (only rank 0 reports)
         self._cells = None
 
     def locate(self, view) -> int:
@@ -139,7 +139,7 @@ class AspectGraph:
                 f"{len(self.regions)} regions, {len(keys)} distinct aspects, {len(self.edges)} edges)")
 
 
-def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", workers=None,
+def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = "serial", workers=None,
                  scheduler: str | None = None, seed: int = 0, kinds=None, critical: str = "sampled", events=None,
                  report=None) -> AspectGraph:
     """The aspect graph of the solid bounded by ``surface`` (an implicit surface).
@@ -147,8 +147,8 @@ def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", worke
     Args:
         surface: an :class:`~aspect_dist.surfaces.ImplicitSurface`.
         opaque: eliminate the occluded events (step 2); False gives the transparent object's graph.
-        backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every solve, march
-            and region's aspect runs there.
+        executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every
+            solve, march and region's aspect of the run runs on that one executor.
         kinds, critical: the event curves to trace (default all) and how their critical points
             are found (see :func:`~aspect_dist.visual_events.visual_events`).
         events: visual events already computed for this surface (then none is traced).
@@ -161,27 +161,28 @@ def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", worke
     from .surfaces import ImplicitSurface
     from .visibility import occlusion_pieces
     from .visual_events import visual_events
-    from workers import session
 
     if not isinstance(surface, ImplicitSurface):
         raise InvalidInputError(f"surface: the aspect graph needs an ImplicitSurface, got {type(surface).__name__}")
     say = report or (lambda line: None)
-    timings = {}
-    with session(backend, workers, scheduler) as options:
+
+    def work(ex):
+        timings = {}
         started = time.perf_counter()
-        if events is None:
-            events = visual_events(surface, kinds=kinds, critical=critical, seed=seed, report=report, **options)
+        found = events
+        if found is None:
+            found = visual_events(surface, kinds=kinds, critical=critical, seed=seed, report=report, executor=ex)
         timings["events"] = time.perf_counter() - started
-        say(f"events: {len(events)} arcs in {timings['events']:.1f} s")
+        say(f"events: {len(found)} arcs in {timings['events']:.1f} s")
 
         started = time.perf_counter()
         if opaque:
-            pieces = occlusion_pieces(surface, events)
+            pieces = occlusion_pieces(surface, found)
         else:
-            pieces = [(n, e.view_curve) for n, e in enumerate(events)]
-        boundaries = [(P, events[n].kind) for n, P in pieces]
+            pieces = [(n, e.view_curve) for n, e in enumerate(found)]
+        boundaries = [(P, found[n].kind) for n, P in pieces]
         timings["occlusion"] = time.perf_counter() - started
-        say(f"occlusion: {len(boundaries)} visible pieces of {len(events)} event arcs "
+        say(f"occlusion: {len(boundaries)} visible pieces of {len(found)} event arcs "
             f"in {timings['occlusion']:.2f} s" if opaque else "occlusion: skipped (transparent)")
 
         started = time.perf_counter()
@@ -191,14 +192,14 @@ def aspect_graph(surface, *, opaque: bool = True, backend: str = "serial", worke
 
         started = time.perf_counter()
         views = np.array([r.sample_view for r in cells.regions])
-        stats: dict = {}
-        aspects = aspects_at(surface, views, opaque=opaque, seed=seed, stats=stats, **options)
+        aspects = aspects_at(surface, views, opaque=opaque, seed=seed, executor=ex)
         timings["aspects"] = time.perf_counter() - started
         say(f"aspects: {len(aspects)} regions, {len({a.key for a in aspects})} distinct aspects "
             f"in {timings['aspects']:.1f} s")
-    regions = [Region(r.id, r.sample_view, float(r.area), a) for r, a in zip(cells.regions, aspects)]
-    graph = AspectGraph(surface.to_dict(), bool(opaque), regions, list(cells.edges), events, boundaries, seed,
-                        timings)
-    graph._cells = cells
-    graph.rank = stats.get("rank", 0)
-    return graph
+        regions = [Region(r.id, r.sample_view, float(r.area), a) for r, a in zip(cells.regions, aspects)]
+        graph = AspectGraph(surface.to_dict(), bool(opaque), regions, list(cells.edges), found, boundaries, seed,
+                            timings)
+        graph._cells = cells
+        return graph
+
+    return run_on(work, executor, backend, workers, scheduler)

@@ -4,13 +4,14 @@ Between two breakpoints a branch of ``Γ`` is the path of the slice system ``P(c
 sweep value ``c`` moves along the real line: a parameter homotopy (a :class:`SolvePlan` of kind
 ``"parameter"`` with ``p(t) = t``) tracked by the RK4–Newton tracker, which records a polyline,
 denser towards the end where the branch may run into a critical or singular point, and stops just
-short of it.  Each batch of branches is an independent task on any backend.
+short of it.  Branches are the items of tasks of kind ``"march"`` (:data:`MARCH`), on any executor.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .execution import TaskKind
 from .solve import SolvePlan
 from .tracker import LineSegment, TrackStatus, track
 
@@ -51,3 +52,12 @@ def march(plan: SolvePlan, Y: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
         X, tangent, previous = st.X, st.dXdt, c
         lines.append((X[:, :n] / X[:, n:]).real)
     return np.stack(lines, axis=1), ok, stops
+
+
+def march_items(plan: SolvePlan, items: dict, options: dict) -> dict:
+    """The task of kind ``"march"``: :func:`march` of the branches ``items["Y"]``, ``["from"]``, ``["to"]``."""
+    lines, ok, stops = march(plan, items["Y"], items["from"], items["to"])
+    return {"lines": lines, "ok": ok, "stops": stops}
+
+
+MARCH = TaskKind("march", SolvePlan, march_items)

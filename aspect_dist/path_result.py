@@ -63,3 +63,26 @@ class PathResult:
 
 
 REAL_TOL = 1e-8  # relative imaginary part below which a refined coordinate counts as real
+
+
+CODES = list(ReturnCode)       # a return code travels as its index here
+
+
+def path_columns(results: list[PathResult], n: int) -> dict:
+    """Path results as columns of arrays, one row per path (floats exact); ``n`` coordinates."""
+    return {"path": np.array([r.path_number for r in results], dtype=np.int64),
+            "code": np.array([CODES.index(r.return_code) for r in results], dtype=np.int64),
+            "x": np.array([r.solution for r in results], dtype=np.complex128).reshape(len(results), n),
+            "residual": np.array([r.residual for r in results], dtype=np.float64),
+            "condition": np.array([r.condition for r in results], dtype=np.float64),
+            "winding": np.array([r.winding_number for r in results], dtype=np.int64),
+            "steps": np.array([r.steps for r in results], dtype=np.int64),
+            "multiplicity": np.array([r.multiplicity for r in results], dtype=np.int64)}
+
+
+def path_results(c: dict) -> list[PathResult]:
+    """The inverse of :func:`path_columns`."""
+    return [PathResult(int(c["path"][i]), CODES[int(c["code"][i])], c["x"][i], float(c["residual"][i]),
+                       float(c["condition"][i]), int(c["winding"][i]), int(c["steps"][i]),
+                       int(c["multiplicity"][i]))
+            for i in range(len(c["path"]))]

@@ -9,6 +9,7 @@ does not depend on how they were cut.
 
 from __future__ import annotations
 
+import time
 from dataclasses import asdict, dataclass, field, replace
 from typing import Sequence
 
@@ -17,16 +18,18 @@ import numpy as np
 from .endgame import EndgameOptions, EndStatus, endgame
 from .errors import InvalidInputError
 from .evaluation import CompiledSystem
+from .execution import Batch, TaskKind, run_on
 from .homotopy import parameter_homotopy, straight_line
-from .path_result import PathResult, ReturnCode
+from .path_result import PathResult, ReturnCode, path_columns, path_results
 from .plain import pack_array, unpack_array
 from .polynomial import PolynomialSystem, as_system
 from .refine import classify
 from .result import SolveResult, merge
-from .start_systems import MultiHomogeneousStart, TotalDegreeStart
-from .tracker import LineSegment, TrackerOptions, TrackStatus, track
+from .start_systems import MultiHomogeneousStart, TotalDegreeStart, bezout_number
+from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
 
 START_SYSTEMS = ("total_degree", "multihomogeneous")
+MAX_PATHS = 10_000_000      # start paths a solve may have unless told otherwise
 
 
 @dataclass
@@ -81,6 +84,14 @@ class SolvePlan:
     def _multidegrees(self) -> np.ndarray:
         return np.stack([self.system.degrees(g) for g in self.groups], axis=1)
 
+    def path_count(self) -> int:
+        """The number of paths, counted without building the start system."""
+        if self.start_system == "parameter":
+            return len(self.start_solutions)
+        if self.start_system == "total_degree":
+            return int(np.prod(self.system.degrees(), dtype=object))
+        return bezout_number(self._multidegrees(), [len(g) for g in self.groups])
+
     @property
     def n_paths(self) -> int:
         if self.start_system == "parameter":
@@ -118,6 +129,10 @@ class SolvePlan:
                    int(d["seed"]), TrackerOptions(**d["tracker"]), EndgameOptions(**d["endgame"]),
                    optional(d["start_solutions"]), optional(d["start_parameters"]),
                    optional(d["target_parameters"]))
+
+    def retarget(self, target_parameters) -> "SolvePlan":
+        """The same parameter homotopy towards other target parameters (same γ, same patches)."""
+        return replace(self, target_parameters=np.asarray(target_parameters, dtype=np.complex128))
 
     def affine_target(self) -> CompiledSystem:
         """The target system in affine coordinates, parameters fixed at their target values."""
@@ -176,13 +191,36 @@ def settle(results: list[PathResult], redone: list[PathResult]) -> list[PathResu
     return sorted(by_number.values(), key=lambda r: r.path_number)
 
 
+def track_items(plan: SolvePlan, items: dict, options: dict) -> dict:
+    """The task of kind ``"track"``: the paths ``items["paths"]`` of ``plan``, each with its own
+    target parameters ``items["targets"]`` in a sweep; the paths sharing a target are tracked
+    as one batch (a path's arithmetic never depends on its batch-mates)."""
+    tracker = PRESETS[options["preset"]] if options.get("preset", "default") != "default" else None
+    paths = items["paths"]
+    results: list = [None] * len(paths)
+    if "targets" in items:
+        targets, where = np.unique(items["targets"], axis=0, return_inverse=True)
+        groups = [(plan.retarget(t), np.flatnonzero(where.reshape(-1) == g)) for g, t in enumerate(targets)]
+    else:
+        groups = [(plan, np.arange(len(paths)))]
+    for p, rows in groups:
+        for r, result in zip(rows, track_paths(p, paths[rows], tracker)):
+            results[r] = result
+    return path_columns(results, plan.n_variables)
+
+
+TRACK = TaskKind("track", SolvePlan, track_items)
+
+
 def make_plan(system, *, seed: int = 0, start_system: str = "total_degree", variable_groups=None,
               parameters=None, start_solutions=None, start_parameters=None, target_parameters=None,
-              tracker_options: TrackerOptions | None = None,
-              endgame_options: EndgameOptions | None = None) -> tuple[PolynomialSystem, SolvePlan]:
+              tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
+              max_paths: int = MAX_PATHS) -> tuple[PolynomialSystem, SolvePlan]:
     """Validate the arguments of :func:`solve` and build its plan (see there)."""
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise InvalidInputError(f"seed: expected a non-negative integer, got {seed!r}")
+    if not isinstance(max_paths, (int, np.integer)) or isinstance(max_paths, bool) or max_paths < 1:
+        raise InvalidInputError(f"max_paths: expected a positive integer, got {max_paths!r}")
     system = as_system(system)
     n = system.n_variables
     if system.n_equations != n:
@@ -208,6 +246,11 @@ def make_plan(system, *, seed: int = 0, start_system: str = "total_degree", vari
             raise InvalidInputError(f"start_system: expected one of {', '.join(START_SYSTEMS)}, got {start_system!r}")
         groups = _groups(system, variable_groups) if start_system == "multihomogeneous" else [list(range(n))]
         plan = SolvePlan(compiled, groups, start_system, int(seed))
+        count = plan.path_count()
+        if count > max_paths:
+            raise InvalidInputError(f"max_paths: the {start_system.replace('_', '-')} start system has {count} "
+                                    f"paths, more than the limit of {max_paths} (raise it with max_paths=, "
+                                    f"--max-paths)")
     if tracker_options is not None:
         plan.tracker = tracker_options
     if endgame_options is not None:
@@ -246,24 +289,24 @@ def _groups(system: PolynomialSystem, variable_groups) -> list[list[int]]:
     return groups
 
 
-def solve(system, *, backend: str = "serial", workers: int | None = None, seed: int = 0,
+def solve(system, *, executor=None, backend: str = "serial", workers: int | None = None, seed: int = 0,
           scheduler: str | None = None, checkpoint=None,
           start_system: str = "total_degree", variable_groups=None, parameters=None,
           start_solutions=None, start_parameters=None, target_parameters=None,
           tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
-          progress: bool = False) -> SolveResult:
+          max_paths: int = MAX_PATHS, progress: bool = False) -> SolveResult:
     """Solve a square polynomial system, or move solutions along a parameter homotopy.
 
     Args:
         system: a :class:`PolynomialSystem`, a list of equations (sympy or strings), or the
             path of a PHCpack file.
-        backend: where the paths are tracked: ``"serial"`` (this process), ``"processes"``
-            (a local pool), ``"dask"`` (a ``LocalCluster``, or the cluster at ``scheduler``),
-            ``"mpi"`` (under ``mpiexec -n N``; rank 0 schedules).
-        workers: number of workers for a parallel backend.
+        executor: where the paths are tracked (:func:`aspect_dist.executor`); default this
+            process, or the executor that ``backend``, ``workers`` and ``scheduler`` name, opened
+            for this call alone: ``"serial"`` (this process), ``"processes"`` (a local pool),
+            ``"dask"`` (a ``LocalCluster``, or the cluster at ``scheduler``), ``"mpi"`` (under
+            ``mpiexec -n N``; rank 0 schedules).
         seed: seeds every random choice; the same seed gives the same result, bit for bit, on
             every backend and any number of workers.
-        scheduler: address ``tcp://HOST:PORT`` of a running dask scheduler.
         checkpoint: a file that records each finished task; a rerun resumes from it.
         start_system: ``"total_degree"`` (Bézout number of paths) or ``"multihomogeneous"``
             (with ``variable_groups``, a partition of the variables by name).
@@ -271,25 +314,76 @@ def solve(system, *, backend: str = "serial", workers: int | None = None, seed: 
         start_solutions, start_parameters, target_parameters: a parameter homotopy that moves
             the solutions of the system at ``start_parameters`` to ``target_parameters``.
         tracker_options, endgame_options: override the defaults.
+        max_paths: refuse a start system with more paths than this, before any work.
         progress: show a progress bar over paths (on a terminal).
 
     Returns:
-        A :class:`SolveResult` — under MPI on every rank (``stats["rank"]`` tells which).
+        A :class:`SolveResult`; with an executor given, under MPI, None on the other ranks
+        (with ``backend="mpi"`` the result on every rank, ``stats["rank"]`` telling which).
 
     Raises:
         SystemFormatError: the system is invalid (see :class:`PolynomialSystem`) or not square.
         InvalidInputError: another argument is invalid (a backend, a worker count, an
-            unreachable scheduler, a checkpoint that is corrupt or belongs to another solve).
+            unreachable scheduler, a checkpoint that is corrupt or belongs to another solve, a
+            start system with more than ``max_paths`` paths).
         SolveError: a task kept failing; what was checkpointed stays in the checkpoint.
     """
-    from scheduler import run_solve
-
     system, plan = make_plan(system, seed=seed, start_system=start_system, variable_groups=variable_groups,
                              parameters=parameters, start_solutions=start_solutions,
                              start_parameters=start_parameters, target_parameters=target_parameters,
-                             tracker_options=tracker_options, endgame_options=endgame_options)
-    run = run_solve(plan, backend=backend, workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                    progress=progress)
-    result = SolveResult(system.variable_names, run.results, plan.seed, plan.start_system)
-    result.stats = run.stats
-    return result
+                             tracker_options=tracker_options, endgame_options=endgame_options,
+                             max_paths=max_paths)
+
+    def work(ex):
+        started = time.perf_counter()
+        results, stats = track_all(ex, plan, np.arange(plan.n_paths), checkpoint=checkpoint,
+                                   progress="paths" if progress else None)
+        result = SolveResult(system.variable_names, results[0], plan.seed, plan.start_system)
+        result.stats = dict(stats, wall_seconds=time.perf_counter() - started)
+        return result
+
+    return run_on(work, executor, backend, workers, scheduler, scheduled=checkpoint is not None or progress)
+
+
+def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=None, progress=None):
+    """Every path of ``plan`` in ``paths`` — to each row of ``targets`` in turn, for a sweep —
+    tracked on ``ex``, then the suspect ones again with the conservative preset.
+
+    Returns ``(results, stats)``: one list of path results per target (one list without
+    targets), and the run's counts.
+    """
+    K = 1 if targets is None else len(targets)
+    items = {"paths": np.tile(paths, K)}
+    if targets is not None:
+        items["targets"] = np.repeat(np.asarray(targets, dtype=np.complex128).reshape(K, -1), len(paths), axis=0)
+    batch = Batch(TRACK, plan, items, {"preset": "default"}, checkpoint, progress)
+    found = path_results(ex.gather(batch))
+    groups = [found[k * len(paths):(k + 1) * len(paths)] for k in range(K)]
+    suspects = [(k, p) for k, g in enumerate(groups) for p in suspect_paths(g)]
+    redone = [[] for _ in range(K)]
+    if suspects:
+        again = {"paths": np.array([p for _, p in suspects], dtype=np.int64)}
+        if targets is not None:
+            again["targets"] = items["targets"][[k * len(paths) for k, _ in suspects]]
+        for (k, _), r in zip(suspects, path_results(ex.gather(Batch(TRACK, plan, again, {"preset": "conservative"})))):
+            redone[k].append(r)
+    stats = {"backend": ex.name, "workers": ex.n_workers, "rank": ex.rank,
+             "paths_tracked": batch.n_items - batch.stats.get("resumed", 0),
+             "paths_resumed": batch.stats.get("resumed", 0), "paths_retracked": len(suspects),
+             "tracking_seconds": batch.stats.get("seconds", 0.0)}
+    return [settle(g, r) for g, r in zip(groups, redone)], stats
+
+
+def sweep(system, start_solutions, start_parameters, targets, *, executor, seed: int = 0) -> list[SolveResult]:
+    """The solutions at ``start_parameters`` moved to each row of ``targets``, as one batch of
+    tasks on ``executor`` (every start to every target); one :class:`SolveResult` per target."""
+    targets = np.asarray(targets, dtype=np.complex128).reshape(len(targets), -1)
+    system, plan = make_plan(system, seed=seed, start_solutions=start_solutions,
+                             start_parameters=start_parameters, target_parameters=targets[0])
+    groups, stats = track_all(executor, plan, np.arange(plan.n_paths), targets=targets)
+    out = []
+    for results in groups:
+        result = SolveResult(system.variable_names, results, plan.seed, plan.start_system)
+        result.stats = stats
+        out.append(result)
+    return out

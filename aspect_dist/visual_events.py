@@ -28,6 +28,7 @@ import numpy as np
 import sympy
 
 from .errors import InvalidInputError
+from .execution import run_on
 from .events import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
 from .parametric import ParametricSurface
 from .polynomial import PolynomialSystem
@@ -254,8 +255,8 @@ def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     return events
 
 
-def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "sampled", backend: str = "serial",
-                  workers=None, scheduler: str | None = None, seed: int = 0, report=None,
+def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "sampled", executor=None,
+                  backend: str = "serial", workers=None, scheduler: str | None = None, seed: int = 0, report=None,
                   stats=None) -> list[VisualEvent]:
     """Every visual event of ``surface``: its arcs on the surface and on the view sphere.
 
@@ -268,17 +269,15 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
             :func:`~aspect_dist.curves.trace_curve`): ``"sampled"`` — from slices, without the
             critical systems' start paths (for a quartic's tangent crossings 55,024 of them,
             almost all ending at infinity); ``"solve"`` — every root of the critical system.
-        backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every solve and march
-            of every trace runs there.
+        executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every
+            solve and march of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
-        stats: a dict to fill: per event curve its ``paths``, ``branches``, ``arcs``, ``seconds``;
-            ``rank`` the MPI rank of this process (0 elsewhere; only rank 0 reports).
+        stats: a dict to fill: per event curve its ``paths``, ``branches``, ``arcs``, ``seconds``.
 
     Raises:
         InvalidInputError: ``surface`` is not a surface, or ``kinds`` names an unknown curve.
     """
     from .curves import path_estimate, trace_curve
-    from workers import session
 
     if isinstance(surface, ImplicitSurface):
         geometry = _ImplicitGeometry(surface)
@@ -297,8 +296,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     if isinstance(surface, ParametricSurface):
         surface.check_kinds(names)              # before any work
     say = report or (lambda line: None)
-    events: list[VisualEvent] = []
-    with session(backend, workers, scheduler) as options:
+    def work(ex):
+        events: list[VisualEvent] = []
         for name, curve, why_not in geometry.curves(names):
             if curve is None:
                 say(f"{name}: none ({why_not})")
@@ -307,16 +306,17 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
             say(f"{name}: about {estimate} paths to solve")
             started = time.perf_counter()
             graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
-                                faces=curve.faces, critical=critical, seed=seed, **options)
+                                faces=curve.faces, critical=critical, seed=seed, executor=ex)
             seconds = time.perf_counter() - started
             found = _arc_events(curve, graph, geometry)
             say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {graph.stats['paths']} paths solved, "
                 f"{graph.stats['branches']} branches marched in {seconds:.1f} s")
             if stats is not None:
                 stats[name] = dict(graph.stats, arcs=len(graph.arcs), seconds=seconds)
-                stats["rank"] = graph.rank
             events += found
-    return events
+        return events
+
+    return run_on(work, executor, backend, workers, scheduler)
 
 
 def events_to_json(surface, events: list[VisualEvent]) -> str:

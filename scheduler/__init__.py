@@ -1,11 +1,35 @@
-"""Turns a solve into path-tracking tasks, runs them on a backend and reduces the results."""
+"""Scheduling on top of the execution backends: batches cut into tasks, retries, checkpoints,
+progress (:class:`ScheduledExecutor`).
 
-from workers import BACKENDS
+The functions below are the ``aspect_dist.executors`` entry points: ``aspect_dist.executor(name,
+workers=..., scheduler=...)`` finds them by backend name.
+"""
 
-from .aspects import run_aspects
+from workers import BACKENDS, make_backend
+
 from .checkpoint import Checkpoint, CheckpointError
-from .march import run_march
-from .solve import SolveRun, partition, run_solve, run_with_retries
+from .executor import ScheduledExecutor, partition
 
-__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "SolveRun", "partition", "run_aspects", "run_march", "run_solve",
-           "run_with_retries"]
+
+def open_executor(backend: str, workers: int | None = None, scheduler: str | None = None) -> ScheduledExecutor:
+    """A scheduled executor on the named backend (validated now, started when opened)."""
+    return ScheduledExecutor(make_backend(backend, workers, scheduler))
+
+
+def serial_executor(workers=None, scheduler=None) -> ScheduledExecutor:
+    return open_executor("serial", workers, scheduler)
+
+
+def processes_executor(workers=None, scheduler=None) -> ScheduledExecutor:
+    return open_executor("processes", workers, scheduler)
+
+
+def dask_executor(workers=None, scheduler=None) -> ScheduledExecutor:
+    return open_executor("dask", workers, scheduler)
+
+
+def mpi_executor(workers=None, scheduler=None) -> ScheduledExecutor:
+    return open_executor("mpi", workers, scheduler)
+
+
+__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "ScheduledExecutor", "open_executor", "partition"]

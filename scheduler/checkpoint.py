@@ -1,9 +1,10 @@
-"""Append-only, crash-safe checkpoints of a solve.
+"""Append-only, crash-safe checkpoints of a batch (the paths of a solve, for example).
 
 A checkpoint file is a magic line followed by records, each framed as a 4-byte big-endian
 length, a 4-byte CRC-32 and that many bytes of msgpack.  The first record names the plan (its
-digest: system, seed, options) and the number of paths; every further record holds the results
-of one finished task, written and ``fsync``-ed as the task arrives.  A run killed while writing
+digest: system, seed, options) and the number of items; every further record holds the result
+columns of one finished task and the items they belong to, written and ``fsync``-ed as the task
+arrives.  A run killed while writing
 leaves at most one torn record at the end: it is recognised (short or failing its CRC) and cut
 off when the run resumes.  Anything else that does not read back — a wrong magic, a corrupt
 record before the end, a plan other than the current one — is refused and the file left as it is.
@@ -19,10 +20,10 @@ from pathlib import Path
 import msgpack
 
 from aspect_dist.errors import InvalidInputError
-from aspect_dist.path_result import PathResult
-from workers.tasks import unpack_results
+from aspect_dist.execution import unpack_columns
+from aspect_dist.plain import pack_array, unpack_array
 
-MAGIC = b"aspect-dist checkpoint 1\n"
+MAGIC = b"aspect-dist checkpoint 2\n"
 FRAME = struct.Struct(">II")
 
 
@@ -53,7 +54,7 @@ def _records(data: bytes, path: Path):
 
 
 class Checkpoint:
-    """The results recorded so far for one plan, and an appender for new ones.
+    """The results recorded so far for one batch, and an appender for new ones.
 
     Constructing it only reads and validates the file; :meth:`open` (on the one process that
     schedules) creates it or prepares it for appending.
@@ -61,16 +62,19 @@ class Checkpoint:
     Args:
         path: the checkpoint file (created by :meth:`open` if missing or empty).
         digest: the plan's digest; a file written for another plan is refused.
-        n_paths: the plan's number of paths.
+        n_items: the batch's number of items.
+
+    Attributes:
+        parts: ``(item indices, result columns)`` of every task recorded.
 
     Raises:
         CheckpointError: the file is not a checkpoint, is corrupt, or belongs to another solve.
     """
 
-    def __init__(self, path, digest: str, n_paths: int):
+    def __init__(self, path, digest: str, n_items: int):
         self.path = Path(path)
-        self.results: dict[int, PathResult] = {}
-        self._header = {"format": "aspect-dist checkpoint", "plan": digest, "paths": int(n_paths)}
+        self.parts: list = []
+        self._header = {"format": "aspect-dist checkpoint", "plan": digest, "paths": int(n_items)}
         self._valid_end = None       # where appending resumes; None: a new file
         self._file = None
         header = self._header
@@ -94,8 +98,10 @@ class Checkpoint:
             raise CheckpointError(f"checkpoint: {self.path} was written for a different system, seed or "
                                   "options; use another file or remove it")
         for record, valid_end in records:
-            for result in unpack_results(record["results"]):
-                self.results[result.path_number] = result
+            try:
+                self.parts.append((unpack_array(record["items"]), unpack_columns(record["columns"])))
+            except (KeyError, TypeError, ValueError):
+                raise CheckpointError(f"checkpoint: {self.path} is corrupt (malformed record)") from None
         self._valid_end = valid_end
 
     def open(self) -> None:
@@ -118,12 +124,10 @@ class Checkpoint:
         self._file.flush()
         os.fsync(self._file.fileno())
 
-    def add(self, packed: dict, results: list[PathResult]) -> None:
-        """Record the results of one finished task (durably, before returning); ``packed`` is
-        their :func:`workers.tasks.pack_results` form, as the task returned it."""
-        self._append({"results": packed})
-        for r in results:
-            self.results[r.path_number] = r
+    def add(self, indices, packed: dict) -> None:
+        """Record the result columns of one finished task (durably, before returning):
+        ``packed`` as the task returned them, for the items ``indices``."""
+        self._append({"items": pack_array(indices), "columns": packed})
 
     def close(self) -> None:
         if self._file is not None:

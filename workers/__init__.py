@@ -1,8 +1,6 @@
-"""Execution backends for path-tracking tasks, chosen by name; each is imported only when used."""
+"""Execution backends for tasks, chosen by name; each is imported only when used."""
 
 from __future__ import annotations
-
-from contextlib import contextmanager
 
 from aspect_dist.errors import InvalidInputError
 
@@ -12,7 +10,7 @@ BACKENDS = ("serial", "processes", "dask", "mpi")
 
 
 def make_backend(name: str, workers: int | None = None, scheduler: str | None = None) -> Backend:
-    """The backend called ``name``.
+    """The backend called ``name`` (not started).
 
     Raises:
         InvalidInputError: an unknown name, a bad worker count, a scheduler address given to a
@@ -46,18 +44,4 @@ def make_backend(name: str, workers: int | None = None, scheduler: str | None = 
         raise InvalidInputError(f"backend: {name} needs a package that is not installed ({exc.name})") from None
 
 
-@contextmanager
-def session(backend: str, workers: int | None = None, scheduler: str | None = None):
-    """Backend options for a run of many solves: with dask and no scheduler, one ``LocalCluster``
-    serves them all (instead of one per solve); yields ``dict(backend, workers, scheduler)``."""
-    make_backend(backend, workers, scheduler)          # validates the combination
-    if backend != "dask" or scheduler is not None:
-        yield dict(backend=backend, workers=workers, scheduler=scheduler)
-        return
-    from .dask_backend import local_cluster
-
-    with local_cluster(workers or 2) as cluster:
-        yield dict(backend=backend, workers=None, scheduler=cluster.scheduler_address)
-
-
-__all__ = ["BACKENDS", "Backend", "make_backend", "session"]
+__all__ = ["BACKENDS", "Backend", "make_backend"]

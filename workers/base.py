@@ -7,20 +7,23 @@ from typing import Iterator, Mapping
 
 
 class Backend(ABC):
-    """Runs path-tracking tasks (:func:`workers.tasks.run_task`) on some workers.
+    """Runs tasks (:func:`aspect_dist.tasks.run_task`) on some workers, for a whole run.
 
     A backend must provide:
 
     1. ``n_workers`` — how many tasks it runs at once.
-    2. :meth:`start` — put the plan on every worker, once per worker; on a backend whose
-       processes all run the same program (MPI), return only on the scheduling process and set
-       ``is_root`` to False on the others after they have served their tasks.
-    3. :meth:`run` — run a batch of tasks and yield ``(task id, result bytes)`` as each
-       completes, or ``(task id, exception)`` for a task that raised or whose worker was lost;
-       one task's failure never stops the others.
-    4. :meth:`close` — release what :meth:`start` acquired (pools, clusters it started).
-    5. :meth:`share` — after :meth:`close`, hand the scheduling process's value to every process
-       of the run (the identity where only one process runs the program).
+    2. :meth:`start` — acquire the workers (a pool, a cluster, the MPI ranks), once per run.  On
+       a backend whose processes all run the same program (MPI) it returns on the root only
+       when the run is over elsewhere: the other processes serve tasks inside it, then return
+       with ``is_root`` False.
+    3. :meth:`submit` — run tasks ``{task id: (payload, plan bytes or None)}`` and yield
+       ``(task id, result bytes)`` as each completes, or ``(task id, exception)`` for a task that
+       raised or whose worker was lost; one task's failure never stops the others.  A backend
+       that cannot go on at all (its scheduler gone, no worker left) raises
+       :class:`~aspect_dist.errors.SolveError`.
+    4. :meth:`close` — release what :meth:`start` acquired.
+    5. :meth:`share` — after :meth:`close`, hand the root's value to every process of the run
+       (the identity where only one process runs the program).
     """
 
     name = "backend"
@@ -29,24 +32,17 @@ class Backend(ABC):
     n_workers = 1
 
     @abstractmethod
-    def start(self, plan_bytes: bytes) -> None: ...
+    def start(self) -> None: ...
 
     @abstractmethod
-    def run(self, tasks: Mapping[int, bytes]) -> Iterator[tuple[int, bytes | BaseException]]: ...
+    def submit(self, tasks: Mapping[int, tuple]) -> Iterator[tuple[int, bytes | BaseException]]: ...
 
     def close(self) -> None:
         """Nothing to release by default."""
 
     def share(self, value):
-        """The scheduling process's ``value``, on every process of the run."""
+        """The root's ``value``, on every process of the run."""
         return value
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
 
 
 def completed(futures: dict, as_completed) -> Iterator[tuple[int, bytes | BaseException]]:

@@ -1,18 +1,24 @@
-"""dask ``distributed``: a ``LocalCluster`` we start and close, or an existing scheduler."""
+"""dask ``distributed``: a ``LocalCluster`` started for the run, or an existing scheduler.
+
+Nothing is registered on the workers: a task brings its plan along the first time a worker
+needs it (:mod:`aspect_dist.tasks`), so a worker killed at any moment, and the fresh one its
+nanny starts, only cost the tasks dask then runs again.
+"""
 
 from __future__ import annotations
 
 import logging
+import time
 
-from aspect_dist.errors import InvalidInputError
+from aspect_dist.errors import InvalidInputError, SolveError
+from aspect_dist.tasks import run_task
 
-from distributed.diagnostics.plugin import WorkerPlugin
-
-from .base import Backend, completed
-from .tasks import install_plan, run_task
+from .base import Backend
 
 CONNECT_TIMEOUT = "5s"
-PLUGIN = "aspect-dist-plan"
+WAIT_SECONDS = 0.002        # how often a wait for tasks looks for finished ones
+POLL_SECONDS = 1.0          # how often it looks at the cluster's health
+WORKERLESS_SECONDS = 60     # a cluster without a worker for this long ends the run
 
 
 def local_cluster(n_workers: int):
@@ -26,25 +32,17 @@ def local_cluster(n_workers: int):
                             dashboard_address=None, silence_logs=logging.ERROR)
 
 
-class PlanPlugin(WorkerPlugin):
-    """Installs a plan on a dask worker when the worker starts (or when the plugin is registered)."""
-
-    def __init__(self, plan_bytes: bytes):
-        self.plan_bytes = plan_bytes
-
-    def setup(self, worker) -> None:
-        install_plan(self.plan_bytes)
-
-
 class DaskBackend(Backend):
-    """Tasks run on dask workers; a worker plugin gives every worker the plan once.
+    """Tasks run on dask workers.
 
     Args:
         n_workers: workers of the ``LocalCluster`` started when no ``address`` is given.
         address: ``tcp://HOST:PORT`` of a running ``dask scheduler``.
 
-    A worker lost in the middle of a task is handled by dask itself (the task is rescheduled
-    on another worker); a task that still fails is reported to the scheduler, which retries it.
+    A worker lost in the middle of a task is handled by dask itself (the task runs again on
+    another worker); a task that still fails is reported to the scheduler, which retries it.
+    A scheduler that goes away, or a cluster left without workers, ends the run with a
+    :class:`~aspect_dist.errors.SolveError`.
     """
 
     name = "dask"
@@ -55,41 +53,72 @@ class DaskBackend(Backend):
         self._cluster = None
         self._client = None
 
-    def start(self, plan_bytes: bytes) -> None:
+    def start(self) -> None:
         from distributed import Client
 
         if self.address is None:
             self._cluster = local_cluster(self.n_workers)
             self._client = Client(self._cluster, set_as_default=False)
-        else:
-            try:
-                self._client = Client(self.address, timeout=CONNECT_TIMEOUT, set_as_default=False)
-            except (OSError, TimeoutError, ValueError, TypeError) as exc:
-                raise InvalidInputError(f"scheduler: cannot connect to {self.address!r} ({exc})") from None
-            workers = self._client.scheduler_info()["workers"]
-            if not workers:
-                self.close()
-                raise InvalidInputError(f"scheduler: {self.address!r} has no workers")
-            self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
-        # a worker plugin: every worker, and any worker that joins later (a restarted one),
-        # receives the plan once and builds it before running tasks
-        self._client.register_plugin(PlanPlugin(plan_bytes), name=PLUGIN)
+            return
+        try:
+            self._client = Client(self.address, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise InvalidInputError(f"scheduler: cannot connect to {self.address!r} ({exc})") from None
+        workers = self._client.scheduler_info()["workers"]
+        if not workers:
+            self.close()
+            raise InvalidInputError(f"scheduler: {self.address!r} has no workers")
+        self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
 
-    def run(self, tasks):
+    def _where(self) -> str:
+        return self.address or "the local cluster"
+
+    def submit(self, tasks):
         from distributed import as_completed
 
-        futures = {self._client.submit(run_task, task, pure=False): task_id
-                   for task_id, task in tasks.items()}
-        return completed(futures, lambda fs: as_completed(fs, loop=self._client.loop))
+        client = self._client
+        try:
+            futures = {client.submit(run_task, task, plan, pure=False): task_id
+                       for task_id, (task, plan) in tasks.items()}
+            finished = as_completed(futures, loop=client.loop)
+        except Exception as exc:
+            raise SolveError(f"scheduler: lost {self._where()} ({exc.__class__.__name__})") from None
+        left, checked, workerless_since = len(futures), time.monotonic(), None
+        while left:
+            ready = finished.next_batch(block=False) if finished.has_ready() else []
+            for future in ready:
+                left -= 1
+                try:
+                    yield futures[future], future.result()
+                except Exception as exc:      # reported to the scheduler, which retries the task
+                    yield futures[future], exc
+            if not ready:
+                time.sleep(WAIT_SECONDS)
+                if time.monotonic() - checked > POLL_SECONDS:
+                    workerless_since, checked = self._check_health(workerless_since), time.monotonic()
+
+    def _check_health(self, workerless_since):
+        """Raise when the scheduler is gone or has had no worker for too long."""
+        client = self._client
+        if client.status not in ("running", "connecting"):
+            raise SolveError(f"scheduler: lost {self._where()} (client {client.status})")
+        try:
+            n = len(client.scheduler_info()["workers"])
+        except Exception as exc:
+            raise SolveError(f"scheduler: lost {self._where()} ({exc.__class__.__name__})") from None
+        if n:
+            return None
+        now = time.monotonic()
+        if workerless_since is not None and now - workerless_since > WORKERLESS_SECONDS:
+            raise SolveError(f"scheduler: {self._where()} has had no worker for {WORKERLESS_SECONDS} s")
+        return workerless_since or now
 
     def close(self) -> None:
         if self._client is not None:
-            if self._cluster is None and self._client.status == "running":
-                try:                  # leave a shared cluster as we found it
-                    self._client.unregister_worker_plugin(PLUGIN)
-                except (ValueError, KeyError, OSError):
-                    pass
-            self._client.close()
+            try:
+                self._client.close(timeout=10)
+            except Exception:             # a scheduler already gone: nothing left to release
+                pass
             self._client = None
         if self._cluster is not None:
             self._cluster.close()

@@ -1,9 +1,9 @@
 """MPI through ``mpi4py.futures``: ``mpiexec -n N python -m aspect_dist ... --backend mpi``.
 
-Every rank runs the same program; during a solve rank 0 schedules and the other ``N - 1`` ranks
-track paths (``MPICommExecutor``), and afterwards every rank receives the result, so that the
-program goes on in step on all ranks (a curve trace makes many solves).  The plan reaches each
-worker rank once per solve, through the pool's initializer.
+Every rank runs the same program.  For the whole run rank 0 schedules and the other ``N - 1``
+ranks serve tasks (``MPICommExecutor``): on them :meth:`MPIBackend.start` returns only when
+rank 0 closes the run, and then ``is_root`` is False.  A task brings its plan along the first
+time a rank needs it (:mod:`aspect_dist.tasks`).
 """
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from __future__ import annotations
 from concurrent.futures import as_completed
 
 from aspect_dist.errors import InvalidInputError
+from aspect_dist.tasks import run_task
 
 from .base import Backend, completed
-from .tasks import install_plan, run_task
 
 
 class MPIBackend(Backend):
@@ -25,7 +25,7 @@ class MPIBackend(Backend):
         self._executor = None
         self._comm = None
 
-    def start(self, plan_bytes: bytes) -> None:
+    def start(self) -> None:
         from mpi4py import MPI
         from mpi4py.futures import MPICommExecutor
 
@@ -38,14 +38,12 @@ class MPIBackend(Backend):
         if self._requested is not None and self._requested != self.n_workers:
             raise InvalidInputError(f"workers: mpiexec started {self.n_workers} worker ranks, "
                                     f"not {self._requested}")
-        self._context = MPICommExecutor(comm, root=0, initializer=install_plan, initargs=(plan_bytes,))
+        self._context = MPICommExecutor(comm, root=0)
         self._executor = self._context.__enter__()    # worker ranks serve tasks inside, then return
         self.is_root = self._executor is not None
-        if self.is_root:
-            self._executor.bootup(wait=True)            # workers run the initializer now, not on task 1
 
-    def run(self, tasks):
-        futures = {self._executor.submit(run_task, task): task_id for task_id, task in tasks.items()}
+    def submit(self, tasks):
+        futures = {self._executor.submit(run_task, task, plan): task_id for task_id, (task, plan) in tasks.items()}
         return completed(futures, as_completed)
 
     def close(self) -> None:

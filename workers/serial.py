@@ -1,9 +1,10 @@
-"""In-process execution: the library's single-machine fallback."""
+"""In-process execution, behind the scheduler (retries, checkpoints, progress)."""
 
 from __future__ import annotations
 
+from aspect_dist.tasks import run_task
+
 from .base import Backend
-from .tasks import install_plan, run_task
 
 
 class SerialBackend(Backend):
@@ -11,12 +12,12 @@ class SerialBackend(Backend):
 
     name = "serial"
 
-    def start(self, plan_bytes: bytes) -> None:
-        install_plan(plan_bytes)
+    def start(self) -> None:
+        """Nothing to acquire."""
 
-    def run(self, tasks):
-        for task_id, task in tasks.items():
+    def submit(self, tasks):
+        for task_id, (task, plan) in tasks.items():
             try:
-                yield task_id, run_task(task)
-            except Exception as exc:      # reported to the scheduler, which retries
+                yield task_id, run_task(task, plan)
+            except Exception as exc:      # reported to the scheduler
                 yield task_id, exc

@@ -1,0 +1,147 @@
+"""The scheduled executor: batches cut into tasks, run on a backend, retried, checkpointed.
+
+The result never depends on the backend or the number of workers: every item of a batch is
+computed from the plan and its own row alone (:class:`aspect_dist.execution.TaskKind`), and
+the items' results are put back in item order.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import msgpack
+import numpy as np
+
+from aspect_dist.errors import SolveError
+from aspect_dist.execution import Batch, Executor, unpack_columns
+from aspect_dist.tasks import PlanMissing
+
+from .checkpoint import Checkpoint
+
+MAX_CHUNK = 20000         # items per task at most (memory)
+MIN_CHUNK = 16            # items per task at least, where there are that many (batch efficiency)
+CHUNKS_PER_WORKER = 4     # tasks per worker: load balance, retry and checkpoint granularity
+MAX_ATTEMPTS = 3          # a task that fails this many times fails the run
+
+
+def partition(indices: np.ndarray, n_workers: int, max_items: int | None = None) -> list[np.ndarray]:
+    """Split item indices into contiguous chunks: about ``CHUNKS_PER_WORKER`` per worker, each
+    within ``[MIN_CHUNK, MAX_CHUNK]`` items where possible, and at most ``max_items``."""
+    n = len(indices)
+    if n == 0:
+        return []
+    largest = min(MAX_CHUNK, max_items or MAX_CHUNK)
+    count = max(1, min(n_workers * CHUNKS_PER_WORKER, n // MIN_CHUNK), -(-n // largest))
+    return [c for c in np.array_split(np.asarray(indices, dtype=np.int64), count) if c.size]
+
+
+def _progress_bar(label: str | None, total: int, initial: int):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, unit=label or "item", leave=False,
+                disable=not (label and sys.stderr.isatty()))
+
+
+class ScheduledExecutor(Executor):
+    """An :class:`~aspect_dist.execution.Executor` on a :class:`workers.Backend`, for a run.
+
+    Opening it (``with``, or the first batch) starts the backend — one pool, one cluster, one
+    MPI executor for every batch of the run; under MPI the ranks other than 0 serve tasks
+    there until rank 0 closes the run.  Each batch is cut into tasks (:func:`partition`); a
+    task's plan travels with it the first time a worker may need it and again when a worker
+    reports it missing; a failed task is retried up to :data:`MAX_ATTEMPTS` times; with a
+    checkpoint every finished task is recorded and a rerun skips what was recorded.
+
+    Attributes:
+        batches: how many batches ran; ``starts``: how many times the backend was started.
+    """
+
+    def __init__(self, backend):
+        self.backend = backend
+        self.name = backend.name
+        self.batches = 0
+        self.starts = 0
+        self._started = False
+        self._sent: set[str] = set()          # plans already sent to the workers
+
+    @property
+    def n_workers(self) -> int:
+        return self.backend.n_workers
+
+    @property
+    def rank(self) -> int:
+        return self.backend.rank
+
+    @property
+    def is_root(self) -> bool:
+        return self.backend.is_root
+
+    def __enter__(self):
+        self._start()
+        return self
+
+    def _start(self) -> None:
+        if not self._started:
+            self.backend.start()
+            self._started = True
+            self.starts += 1
+
+    def close(self) -> None:
+        if self._started:
+            self.backend.close()
+            self._started = False
+
+    def share(self, value):
+        return self.backend.share(value)
+
+    def run(self, batch: Batch):
+        self._start()
+        self.batches += 1
+        store = Checkpoint(batch.checkpoint, batch.digest, batch.n_items) if batch.checkpoint is not None else None
+        try:
+            yield from self._run(batch, store)
+        finally:
+            if store is not None:
+                store.close()
+
+    def _run(self, batch: Batch, store):
+        done = np.zeros(batch.n_items, dtype=bool)
+        if store is not None:
+            store.open()
+            for indices, columns in store.parts:
+                done[indices] = True
+                yield indices, columns
+        resumed = int(done.sum())
+        chunks = partition(np.flatnonzero(~done), self.n_workers, batch.kind.max_items)
+        batch.stats.update(resumed=resumed, tasks=len(chunks), seconds=0.0)
+        with _progress_bar(batch.progress, batch.n_items, resumed) as bar:
+            for task_id, result in self._tasks(batch, chunks):
+                d = msgpack.unpackb(result)
+                if store is not None:
+                    store.add(chunks[task_id], d["columns"])
+                batch.stats["seconds"] += float(d["seconds"])
+                bar.update(len(chunks[task_id]))
+                yield chunks[task_id], unpack_columns(d["columns"])
+
+    def _tasks(self, batch: Batch, chunks: list[np.ndarray]):
+        """``(task id, result bytes)`` for each chunk, retrying failures."""
+        payloads = {i: batch.task(c) for i, c in enumerate(chunks)}
+        first = batch.digest not in self._sent
+        self._sent.add(batch.digest)
+        pending = {i: (p, batch.plan_bytes if first and i < self.n_workers else None) for i, p in payloads.items()}
+        failures = dict.fromkeys(payloads, 0)
+        while pending:
+            retry = {}
+            for task_id, outcome in self.backend.submit(pending):
+                if isinstance(outcome, PlanMissing):
+                    retry[task_id] = (payloads[task_id], batch.plan_bytes)
+                elif isinstance(outcome, BaseException):
+                    failures[task_id] += 1
+                    if failures[task_id] >= MAX_ATTEMPTS:
+                        raise SolveError(f"task {task_id} ({batch.kind.name} items {chunks[task_id][0]}.."
+                                         f"{chunks[task_id][-1]}) failed {MAX_ATTEMPTS} times; last error: "
+                                         f"{outcome.__class__.__name__}: {outcome}")
+                    retry[task_id] = (payloads[task_id], batch.plan_bytes)
+                else:
+                    yield task_id, outcome
+            pending = retry
