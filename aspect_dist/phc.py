@@ -67,3 +67,12 @@ def write_phc(system: PolynomialSystem) -> str:
     for p in system.equations:
         lines.append(" " + re.sub(r"\bI\b", "i", str(p.as_expr()).replace("**", "^")) + ";")
     return "\n".join(lines) + "\n"
+
+
+def as_system(system, variables=None, parameters=None) -> PolynomialSystem:
+    """Accept a :class:`PolynomialSystem`, a list of expressions/strings, or a PHCpack file path."""
+    if isinstance(system, PolynomialSystem):
+        return system
+    if isinstance(system, Path):
+        return read_phc(system)
+    return PolynomialSystem(system, variables=variables, parameters=parameters)

@@ -220,15 +220,3 @@ class PolynomialSystem:
         eqs = ", ".join(str(p.as_expr()) for p in self.equations)
         return f"PolynomialSystem([{eqs}], variables={self.variable_names}, parameters={self.parameter_names})"
 
-
-def as_system(system, variables=None, parameters=None) -> PolynomialSystem:
-    """Accept a :class:`PolynomialSystem`, a list of expressions/strings, or a PHCpack file path."""
-    if isinstance(system, PolynomialSystem):
-        return system
-    from pathlib import Path
-
-    if isinstance(system, Path):
-        from .phc import read_phc
-
-        return read_phc(system)
-    return PolynomialSystem(system, variables=variables, parameters=parameters)

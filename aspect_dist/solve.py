@@ -22,7 +22,8 @@ from .execution import Batch, TaskKind, run_on
 from .homotopy import parameter_homotopy, straight_line
 from .path_result import PathResult, ReturnCode, path_columns, path_results
 from .plain import pack_array, unpack_array
-from .polynomial import PolynomialSystem, as_system
+from .phc import as_system
+from .polynomial import PolynomialSystem
 from .refine import classify
 from .result import SolveResult, merge
 from .start_systems import MultiHomogeneousStart, TotalDegreeStart, bezout_number

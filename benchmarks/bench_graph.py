@@ -6,7 +6,8 @@
 For each example and worker count, computes the full opaque (or transparent) aspect graph —
 every event curve, occlusion, the view sphere's regions, one aspect per region — and prints the
 seconds of each step (events, occlusion, cells, aspects), the total, the regions and the distinct
-aspects.  One worker is the serial backend, more are the processes backend.
+aspects, and how the run used its one executor: the pools it started and the batches of tasks
+it ran.  One worker is the serial backend (in this process), more are the processes backend.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import aspect_dist as ad
 from aspect_dist import PolynomialSystem, solve
 from aspect_dist.examples import example_surface
 from aspect_dist.graph import aspect_graph
@@ -28,18 +30,18 @@ def main() -> None:
     solve(PolynomialSystem(["x^2 - 1"]))        # load the compiled kernels first
     steps = ("events", "occlusion", "cells", "aspects")
     print(f"{'example':10} {'workers':>7} " + " ".join(f"{s:>9}" for s in steps)
-          + f" {'total s':>8} {'regions':>7} {'aspects':>7}")
+          + f" {'total s':>8} {'regions':>7} {'aspects':>7} {'pools':>5} {'batches':>7}")
     for name in args.examples.split(","):
         surface = example_surface(name)
         for workers in map(int, args.workers.split(",")):
             backend = "serial" if workers == 1 else "processes"
             started = time.perf_counter()
-            g = aspect_graph(surface, opaque=not args.transparent, backend=backend,
-                             workers=None if workers == 1 else workers)
+            with ad.executor(backend, workers=None if workers == 1 else workers) as ex:
+                g = aspect_graph(surface, opaque=not args.transparent, executor=ex)
             total = time.perf_counter() - started
             keys = {r.aspect.key for r in g.regions}
             print(f"{name:10} {workers:7d} " + " ".join(f"{g.timings[s]:9.1f}" for s in steps)
-                  + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d}", flush=True)
+                  + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d} {ex.pools:5d} {ex.batches:7d}", flush=True)
 
 
 if __name__ == "__main__":

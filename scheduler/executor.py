@@ -53,20 +53,24 @@ class ScheduledExecutor(Executor):
     checkpoint every finished task is recorded and a rerun skips what was recorded.
 
     Attributes:
-        batches: how many batches ran; ``starts``: how many times the backend was started.
+        batches: how many batches ran.
     """
 
     def __init__(self, backend):
         self.backend = backend
         self.name = backend.name
         self.batches = 0
-        self.starts = 0
         self._started = False
         self._sent: set[str] = set()          # plans already sent to the workers
 
     @property
     def n_workers(self) -> int:
         return self.backend.n_workers
+
+    @property
+    def pools(self) -> int:
+        """Pools, clusters or MPI executors started so far (a broken pool is replaced)."""
+        return self.backend.pools
 
     @property
     def rank(self) -> int:
@@ -84,7 +88,6 @@ class ScheduledExecutor(Executor):
         if not self._started:
             self.backend.start()
             self._started = True
-            self.starts += 1
 
     def close(self) -> None:
         if self._started:

@@ -4,6 +4,7 @@ import sys
 
 import pytest
 
+import aspect_dist as ad
 from aspect_dist.cli import main
 
 
@@ -81,3 +82,16 @@ def test_module_entry_point_exit_code(tmp_path):
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "not polynomial" in proc.stderr
     good = subprocess.run([sys.executable, "-m", "aspect_dist", "solve", "noon3"], capture_output=True, text=True)
     assert good.returncode == 0 and '"nonsingular": 21' in good.stdout
+
+
+@pytest.mark.parametrize("equations, count", [(["x^100000000 - 1"], 100000000),
+                                              ([f"x{i}^10 - x{(i + 1) % 9}" for i in range(9)], 10 ** 9)])
+def test_a_start_system_too_large_is_refused_before_any_work(tmp_path, capsys, equations, count):
+    path = tmp_path / "huge.phc"
+    path.write_text(ad.write_phc(ad.PolynomialSystem(equations)))
+    code = main(["solve", str(path)])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert f"{count} paths" in err and "--max-paths" in err
+    assert main(["solve", str(path), "--max-paths", str(count - 1)]) == 2
+    assert f"limit of {count - 1}" in capsys.readouterr().err

@@ -30,6 +30,7 @@ class Backend(ABC):
     is_root = True
     rank = 0
     n_workers = 1
+    pools = 0           # pools, clusters or MPI executors started so far
 
     @abstractmethod
     def start(self) -> None: ...

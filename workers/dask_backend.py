@@ -56,6 +56,7 @@ class DaskBackend(Backend):
     def start(self) -> None:
         from distributed import Client
 
+        self.pools += 1
         if self.address is None:
             self._cluster = local_cluster(self.n_workers)
             self._client = Client(self._cluster, set_as_default=False)

@@ -38,6 +38,7 @@ class MPIBackend(Backend):
         if self._requested is not None and self._requested != self.n_workers:
             raise InvalidInputError(f"workers: mpiexec started {self.n_workers} worker ranks, "
                                     f"not {self._requested}")
+        self.pools += 1
         self._context = MPICommExecutor(comm, root=0)
         self._executor = self._context.__enter__()    # worker ranks serve tasks inside, then return
         self.is_root = self._executor is not None

@@ -28,6 +28,7 @@ class ProcessBackend(Backend):
     def _fresh_pool(self):
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+        self.pools += 1
         return ProcessPoolExecutor(self.n_workers, mp_context=context)
 
     def start(self) -> None:
