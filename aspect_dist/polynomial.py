@@ -14,12 +14,14 @@ from typing import Iterable, Sequence
 
 import numpy as np
 import sympy
-from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
+from sympy.parsing.sympy_parser import convert_xor, parse_expr, rationalize, standard_transformations
 
 from .errors import SystemFormatError
 from .evaluation import CompiledSystem
 
-_TRANSFORMATIONS = standard_transformations + (convert_xor,)
+# ``^`` is a power, and a decimal literal is the rational it spells (``2.1`` is 21/10, ``1.5E-01``
+# is 3/20), so that expanding a product of decimals leaves no round-off terms behind.
+_TRANSFORMATIONS = standard_transformations + (convert_xor, rationalize)
 # An identifier not preceded by a digit, a letter or a dot (so the E of 1.0E-01 is not one).
 _IDENTIFIER = re.compile(r"(?<![\w.])([A-Za-z_]\w*)(\s*\()?")
 # Names that keep their sympy meaning when they appear in a string.
@@ -41,6 +43,8 @@ def symbol_names_in(text: str) -> list[str]:
 def parse_polynomial(text: str, *, label: str = "equation", imaginary_unit: Sequence[str] = ("I",)):
     """Parse one polynomial written as a string (``^`` and ``**`` both mean power).
 
+    Numbers are exact: a decimal literal (``2.1``, ``0.5``, ``1.5E-01``) is read as the sympy
+    Rational it spells, a factor of the imaginary unit (``1.5*I``) as an exact complex rational.
     Every identifier becomes a sympy Symbol, except the names in ``imaginary_unit`` (the
     imaginary unit) and ``pi``; a name followed by ``(`` stays a sympy function, so that
     ``sin(x)`` is read and later refused as non-polynomial rather than misread.

@@ -1,7 +1,9 @@
+import numpy as np
 import pytest
 import sympy
 
-from aspect_dist import PolynomialSystem, SystemFormatError
+from aspect_dist import PolynomialSystem, SystemFormatError, parse_phc, solve
+from aspect_dist.polynomial import parse_polynomial
 
 
 def test_strings_and_sympy_give_the_same_system():
@@ -73,3 +75,31 @@ def test_constant_equation_is_refused_by_solve():
     s = PolynomialSystem(["x + y", "3"], variables=["x", "y"])
     with pytest.raises(SystemFormatError, match="does not involve any variable"):
         s.require_square()
+
+
+def test_decimal_literals_are_exact_rationals():
+    x, y = sympy.symbols("x y")
+    expr = sympy.expand(parse_polynomial("(x+2.1)**2*(y-0.3)"))
+    R = sympy.Rational
+    exact = sympy.expand((x + R(21, 10))**2 * (y - R(3, 10)))
+    assert expr == exact
+    coeffs = sympy.Poly(expr, x, y).coeffs()
+    assert all(isinstance(c, sympy.Rational) for c in coeffs)
+    assert sorted(coeffs) == sorted([R(1), R(-3, 10), R(21, 5), R(-63, 50), R(441, 100), R(-1323, 1000)])
+
+
+@pytest.mark.parametrize("text, value", [
+    ("1.5E-01", sympy.Rational(3, 20)), ("2e3", 2000), ("-.5", sympy.Rational(-1, 2)),
+    ("1.5*I", sympy.Rational(3, 2) * sympy.I), ("1.2^4", sympy.Rational(1296, 625)),
+])
+def test_numbers_in_strings_are_exact(text, value):
+    assert parse_polynomial(text) == value
+
+
+def test_a_phc_file_with_decimals_is_exact_and_solves():
+    s = parse_phc("2\n x^2 - 0.25;\n y - 1.5*i*x;\n")
+    assert s.equations[0].as_expr() == sympy.Symbol("x")**2 - sympy.Rational(1, 4)
+    assert s.equations[1].coeffs() == [-sympy.Rational(3, 2) * sympy.I, 1]
+    X = solve(s, seed=0).solutions()
+    X = X[np.argsort(X[:, 0].real)]
+    assert np.allclose(X, [[-0.5, -0.75j], [0.5, 0.75j]], atol=1e-12)

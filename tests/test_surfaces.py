@@ -7,7 +7,7 @@ import sympy
 from aspect_dist.errors import InvalidInputError, SystemFormatError
 from aspect_dist.examples import SURFACES, example_surface
 from aspect_dist.rays import RayCaster
-from aspect_dist.surfaces import ImplicitSurface, SingularSurfaceError, UnboundedSurfaceError
+from aspect_dist.surfaces import XYZ, ImplicitSurface, SingularSurfaceError, UnboundedSurfaceError
 
 
 def test_a_cone_is_refused_and_its_vertex_named():
@@ -81,3 +81,11 @@ def test_the_bound_is_deterministic():
 def test_non_polynomial_text_is_a_format_error():
     with pytest.raises(SystemFormatError):
         ImplicitSurface("x**2 + y**2 + z**2 - 1/x")
+
+
+def test_decimals_in_the_equation_are_exact():
+    surface = ImplicitSurface("(x + 2.1)**2 + y**2/0.25 + (z - 0.3)**2 - 1.5")
+    x, y, z = XYZ
+    R = sympy.Rational
+    assert surface.F == sympy.expand((x + R(21, 10))**2 + 4 * y**2 + (z - R(3, 10))**2 - R(3, 2))
+    assert all(isinstance(c, sympy.Rational) for c in surface.poly.coeffs())
