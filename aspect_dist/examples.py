@@ -32,6 +32,13 @@ SURFACES = {
     "peanut": ("(x**2 + y**2 + z**2)**2 + 2*(x**2 + y**2) - 2*z**2 + 1 - 1.2**4", None,
                "Cassini's oval of foci (0, 0, ±1) and product 1.2^2 turned about z: a quartic of revolution "
                "with a waist"),
+    "tilted-peanut": ("((2*x + 3*y + 6*z)**2/49 - 1)**2 + 2*(x**2 + y**2 + z**2) - 2*(2*x + 3*y + 6*z)**2/49 - 1.2",
+                      None,
+                      "a peanut of revolution about the axis (2, 3, 6)/7, along no coordinate axis: with u the "
+                      "coordinate along the axis and r the distance from it, (u^2 - 1)^2 + 2 r^2 = 1.2, two lobes "
+                      "of radius 0.77 about u = ±1 joined by a waist of radius 0.32, 2.9 long.  Its leading form "
+                      "((2x + 3y + 6z)/7)^4 vanishes on the plane of directions across the axis, so it is proved "
+                      "bounded by its critical distances rather than by its leading form"),
     "menn": ("z - y**4 - x*y**2 + x**2", ((-0.5, -0.5, -0.5), (0.5, 0.5, 0.5)),
              "Menn's surface z = y^4 + x y^2 - x^2 near the origin (Rieger 1992): parabolic x + 7y^2 = 0"),
     # The three smooth quartics of the paper's Fig. 4b-d (their equations are not printed there):
