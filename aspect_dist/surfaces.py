@@ -51,7 +51,8 @@ REAL_TOL = 1e-6          # relative imaginary part under which a solution is a r
 SINGULAR_TOL = 1e-8      # relative size of F and ∇F under which a real point is singular
 PERTURBATION = 1e-3      # δ of the boundedness certificate, relative to F_d's coefficients
 SIGN_TOL = 1e-8          # |F_d| above this, relative to its coefficients, has a certain sign
-CENTRE_SCALE = 0.1       # size of the random centre c of the critical distances
+CENTRE_SCALE = 0.1       # size of the coordinates of the random centre c of the critical distances
+CENTRE_ATTEMPTS = 3      # centres tried before boundedness is left unproved
 DISTANCE_MARGIN = 0.05   # ρ = (1 + margin) × the largest critical distance
 
 
@@ -102,6 +103,19 @@ def _values(expr: sympy.Expr, P: np.ndarray) -> np.ndarray:
     """``expr`` at the rows of ``P (k, 3)``, as a ``(k,)`` float array."""
     f = sympy.lambdify(XYZ, expr, "numpy")
     return np.asarray(f(*P.T), dtype=float) * np.ones(len(P))
+
+
+class _Unfinished(Exception):
+    """A solve that a proof needs complete had failed paths (the message says how many)."""
+
+
+def _complete_real_points(eqs, variables, what: str, seed: int) -> np.ndarray:
+    """The points ``(k, 3)`` of the solutions of ``eqs`` whose ``x, y, z`` are real, once every
+    path of the solve has ended at a solution or at infinity; else raises :class:`_Unfinished`."""
+    result = solve(PolynomialSystem(eqs, variables=variables), seed=seed)
+    if result.n_failed:
+        raise _Unfinished(f"{result.n_failed} of the {result.n_paths} paths of the solve for {what} failed")
+    return _real(result.solutions()[:, :3])
 
 
 def _real(solutions: np.ndarray) -> np.ndarray:
@@ -238,16 +252,35 @@ class ImplicitSurface:
         return np.full(3, -R), np.full(3, R)
 
     def _critical_distance_box(self) -> tuple[np.ndarray, np.ndarray]:
-        """The box ``c ± ρ`` around the ball that holds every critical point of ``|X - c|^2`` on
-        the surface, once the sphere ``|X - c| = ρ`` is shown not to meet the surface."""
+        """The box of :meth:`_box_about` for the first of :data:`CENTRE_ATTEMPTS` random centres
+        whose solves finish (a centre near a special position leaves paths that fail)."""
         rng = np.random.default_rng(self.seed + 2)
-        centre = CENTRE_SCALE * rng.normal(size=3)
-        critical = self._critical_points(centre)
+        for attempt in range(CENTRE_ATTEMPTS):
+            centre = CENTRE_SCALE * rng.choice([-1.0, 1.0], size=3) * rng.uniform(0.5, 1.5, size=3)
+            try:
+                return self._box_about(centre, rng.normal(size=3), self.seed + attempt)
+            except _Unfinished as exc:
+                failure = exc
+        raise UnboundedSurfaceError(
+            f"surface: F = 0 is not proved bounded: its leading form of degree {self.degree} is not "
+            f"definite, and the critical distances to {CENTRE_ATTEMPTS} random centres were not all found "
+            f"(last: {failure}); give box=(lo, hi) for the region to study")
+
+    def _box_about(self, centre: np.ndarray, ell: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
+        """The box ``c ± ρ`` around the ball that holds every critical point of ``|X - c|^2`` on
+        the surface, once the sphere ``|X - c| = ρ`` is shown not to meet the surface.
+
+        Raises:
+            _Unfinished: a path of a solve failed.
+            UnboundedSurfaceError: the surface meets the sphere, so it is unbounded.
+            InvalidInputError: the surface has no real point.
+        """
+        critical = self._critical_points(centre, seed)
         if not len(critical):
             raise InvalidInputError("surface: F = 0 has no real point (the distance to a point has no "
                                     "critical point on it)")
         rho = (1 + DISTANCE_MARGIN) * float(np.linalg.norm(critical - centre, axis=1).max())
-        beyond = self._sphere_points(centre, rho, rng.normal(size=3))
+        beyond = self._sphere_points(centre, rho, ell, seed)
         if len(beyond):
             raise UnboundedSurfaceError(
                 f"surface: F = 0 is unbounded: it passes through ({point_text(beyond[0])}), at distance "
@@ -256,31 +289,20 @@ class ImplicitSurface:
                 unbounded=True)
         return centre - rho, centre + rho
 
-    def _critical_points(self, centre: np.ndarray) -> np.ndarray:
+    def _critical_points(self, centre: np.ndarray, seed: int) -> np.ndarray:
         """The real critical points ``(k, 3)`` of ``|X - c|^2`` on ``F = 0``: the solutions of
         ``F = 0, ∇F = μ (X - c)`` (``μ = 0`` at a singular point)."""
         mu = sympy.Symbol("_mu")
         eqs = [self.F] + [g - mu * (v - float(c)) for g, v, c in zip(self.gradient, XYZ, centre)]
-        return self._complete_real_solutions(eqs, list(XYZ) + [mu], "the critical distances")
+        return _complete_real_points(eqs, list(XYZ) + [mu], "the critical distances", seed)
 
-    def _sphere_points(self, centre: np.ndarray, rho: float, ell: np.ndarray) -> np.ndarray:
+    def _sphere_points(self, centre: np.ndarray, rho: float, ell: np.ndarray, seed: int) -> np.ndarray:
         """Real points ``(k, 3)`` of ``F = 0`` on the sphere ``|X - c| = ρ`` where ``ℓ · X`` is
         critical on their curve: one at least (its maximum) when the curve is not empty."""
         D = [v - float(c) for v, c in zip(XYZ, centre)]
         det = sympy.Matrix([[float(e) for e in ell], self.gradient, D]).det()
         eqs = [self.F, sum(d ** 2 for d in D) - rho ** 2, sympy.expand(det)]
-        return self._complete_real_solutions(eqs, list(XYZ), "the section by a sphere")
-
-    def _complete_real_solutions(self, eqs, variables, what: str) -> np.ndarray:
-        """The points ``(k, 3)`` of the solutions of ``eqs`` whose ``x, y, z`` are real, once every
-        path of the solve has ended at a solution or at infinity."""
-        result = solve(PolynomialSystem(eqs, variables=variables), seed=self.seed)
-        if result.n_failed:
-            raise UnboundedSurfaceError(
-                f"surface: F = 0 is not proved bounded: its leading form of degree {self.degree} is not "
-                f"definite, and {result.n_failed} of the {result.n_paths} paths of the solve for {what} "
-                "failed; give box=(lo, hi) for the region to study")
-        return _real(result.solutions()[:, :3])
+        return _complete_real_points(eqs, list(XYZ), "the section by a sphere", seed)
 
     # -- description --------------------------------------------------------------------------
     def to_dict(self) -> dict:

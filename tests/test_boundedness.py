@@ -102,7 +102,7 @@ def test_a_failed_path_leaves_boundedness_unproved(monkeypatch):
         return SolveResult(result.variables, [first] + result.path_results[1:], result.seed, result.start_system)
 
     monkeypatch.setattr(surfaces, "solve", failing)
-    with pytest.raises(UnboundedSurfaceError, match=r"not proved bounded.*1 of the \d+ paths.*failed") as info:
+    with pytest.raises(UnboundedSurfaceError, match=r"not proved bounded.*3 random centres.*1 of the \d+ paths.*failed") as info:
         ImplicitSurface(CLOSED["squashed ball"])
     assert not info.value.unbounded
 
