@@ -31,7 +31,8 @@ smooth compact surface:
      solution: the surface lies in the ball of radius ``R`` about ``c``, and the box ``c ± ρ``
      contains it; a real solution: the surface is unbounded.  Both systems are solved with
      every path ending at a solution or at infinity (at most ``d max(d - 1, 2)^3`` and ``2 d^2``
-     paths); a failed path leaves boundedness unproved.
+     paths); a failed path (a centre near a special position) sends the proof to another random
+     centre, and after three leaves boundedness unproved.
 """
 
 from __future__ import annotations
