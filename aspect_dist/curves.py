@@ -129,12 +129,20 @@ class CurveTracer:
             return bezout_number(system.multidegrees(groups), [len(g) for g in groups])
 
         def hyperplane(j):
-            x = self.system.variables[j]
-            return PolynomialSystem(self.expressions + [x - sympy.Rational(1, 3)], variables=self.system.variables)
+            """Paths of the curve's equations and ``X_j = c``, counted without building that system."""
+            if not self.groups:
+                return int(np.prod(self.system.degrees(), dtype=object))
+            names = self.system.variable_names
+            groups = [[names.index(v) for v in g] for g in self.groups]
+            plane = [[int(j in g) for g in groups]]
+            return bezout_number(np.vstack([self.system.multidegrees(groups), plane]), [len(g) for g in groups])
 
-        system, vs = self.critical_system()
-        first = paths(system, vs) if critical == "solve" else sum(paths(hyperplane(j)) for j in self.seed_variables())
-        return first + sum(paths(hyperplane(j)) for j in self.faces) + paths(hyperplane(self.sweep))
+        if critical == "solve":
+            system, vs = self.critical_system()
+            first = paths(system, vs)
+        else:                   # the critical system is not built: its sympy Jacobian costs seconds
+            first = sum(hyperplane(j) for j in self.seed_variables())
+        return first + sum(hyperplane(j) for j in self.faces) + hyperplane(self.sweep)
 
     def seed_variables(self) -> list[int]:
         """The variables sliced besides the sweep coordinate when the critical points are

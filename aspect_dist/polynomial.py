@@ -89,6 +89,19 @@ def _natural_key(symbol: sympy.Symbol):
     return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", symbol.name)]
 
 
+MAX_DEGREE = 10_000_000     # an equation of higher degree needs more start paths than any solve allows
+
+
+def _sparse_degree(expanded, variables) -> int:
+    """The total degree in ``variables`` of an expanded expression, read off its terms."""
+    names = set(variables)
+    degree = 0
+    for term in sympy.Add.make_args(expanded):
+        powers = term.as_powers_dict()
+        degree = max(degree, sum(int(e) for b, e in powers.items() if b in names))
+    return degree
+
+
 class PolynomialSystem:
     """Polynomial equations ``P_i(x; p) = 0`` in variables ``x`` with optional parameters ``p``.
 
@@ -156,7 +169,12 @@ class PolynomialSystem:
         gens = self.variables + self.parameters
         if not expr.is_polynomial(*gens):
             raise SystemFormatError(f"{label} is not polynomial in {', '.join(map(str, gens))}: {expr}")
-        poly = sympy.Poly(sympy.expand(expr), *gens)
+        expanded = sympy.expand(expr)
+        degree = _sparse_degree(expanded, self.variables)
+        if degree > MAX_DEGREE:       # checked on the terms: a dense Poly of that degree is out of reach
+            raise SystemFormatError(f"{label} has degree {degree}: a start system would need at least "
+                                    f"{degree} paths, more than the {MAX_DEGREE} a solve may track")
+        poly = sympy.Poly(expanded, *gens)
         for coeff in poly.coeffs():
             value = complex(coeff)
             if not (math.isfinite(value.real) and math.isfinite(value.imag)):

@@ -2,6 +2,9 @@
 
 The coefficients ``c_k(X, V)`` of ``F(X + tV) = Σ_k c_k t^k`` are compiled once per surface; the
 roots of many lines at once are the eigenvalues of their companion matrices, in one batched call.
+For a surface proved bounded, a root whose point lies outside the box that surely contains the
+surface is round-off of a nearly vanishing leading coefficient (a line almost along a direction
+where the leading form vanishes, as for a semidefinite one), not a hit, and is dropped.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from .events import V_SYMBOLS, line_coefficients
 from .surfaces import XYZ
 
 REAL_TOL = 1e-8     # relative imaginary part under which a root is real
+BOX_PAD = 1e-6      # hits this far outside a bounded surface's box (relative to its size) are kept
 
 
 class RayCaster:
@@ -22,6 +26,11 @@ class RayCaster:
         coefficients = line_coefficients(surface.F)
         self.degree = len(coefficients) - 1
         self._c = sympy.lambdify(list(XYZ) + list(V_SYMBOLS), coefficients, "numpy")
+        self._box = None
+        if getattr(surface, "bounded", False):
+            lo, hi = surface.box
+            pad = BOX_PAD * float(np.max(hi - lo))
+            self._box = (lo - pad, hi + pad)
 
     def coefficients(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
         """``(K, d + 1)`` coefficients ``c_0..c_d`` of the lines ``X[k] + t V[k]``."""
@@ -31,6 +40,7 @@ class RayCaster:
 
     def hits(self, X: np.ndarray, V: np.ndarray) -> list[np.ndarray]:
         """The sorted real roots ``t`` of ``F(X[k] + t V[k])``, line by line."""
+        X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
         C = self.coefficients(X, V)
         K, m = C.shape
         scale = np.abs(C).max(axis=1)
@@ -52,5 +62,11 @@ class RayCaster:
             roots = np.linalg.eigvals(companion)
             for r, k in zip(roots, rows):
                 real = np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r))
-                out[k] = np.sort(r[real].real)
+                out[k] = self._inside(X[k], V[k], np.sort(r[real].real))
         return out
+
+    def _inside(self, X, V, t: np.ndarray) -> np.ndarray:
+        if self._box is None or not len(t):
+            return t
+        P = X[None, :] + t[:, None] * V[None, :]
+        return t[((P >= self._box[0]) & (P <= self._box[1])).all(axis=1)]

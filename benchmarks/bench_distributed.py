@@ -6,7 +6,7 @@ Each configuration runs in a fresh process (MPI ones under ``mpiexec -n W+1``), 
 warm-up solve in that process so that no row pays for compiling the kernels; the fastest of
 ``--repeat`` runs is shown.  Columns:
 
-* ``start`` — bringing the backend up (pool, ``LocalCluster``, MPI executor) and shipping the plan;
+* ``start`` — bringing the backend up (pool, ``LocalCluster``, MPI executor);
 * ``run`` — from then to the merged result: what the speed-up is computed on;
 * ``stop`` — shutting the backend down (closing a ``LocalCluster`` we started);
 * ``tracking`` — seconds the workers spent inside path-tracking tasks, summed;
@@ -27,15 +27,23 @@ ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
 
 
 def measure(backend: str, workers: int, name: str) -> dict | None:
-    """Run in the measured process: warm up, solve, return the run's statistics."""
+    """Run in the measured process: warm up, open the executor, solve, close it; the run's
+    statistics (on the scheduling process only)."""
+    import time
+
     import aspect_dist as ad
 
     system = ad.example_system(name)
     ad.solve(ad.example_system("noon3"))
-    result = ad.solve(system, backend=backend, workers=None if backend == "mpi" else workers)
-    if result.stats["rank"] != 0:     # an MPI worker rank
-        return None
-    st = dict(result.stats)
+    started = time.perf_counter()
+    with ad.executor(backend, workers=None if backend in ("serial", "mpi") else workers) as ex:
+        ready = time.perf_counter()
+        if not ex.is_root:             # an MPI worker rank
+            return None
+        result = ad.solve(system, executor=ex)
+        finished = time.perf_counter()
+    st = dict(result.stats, startup_seconds=ready - started, run_seconds=finished - ready,
+              teardown_seconds=time.perf_counter() - finished, tasks=ex.tasks)
     st["roots"] = result.n_nonsingular + result.n_singular
     return st
 

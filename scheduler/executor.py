@@ -53,13 +53,15 @@ class ScheduledExecutor(Executor):
     checkpoint every finished task is recorded and a rerun skips what was recorded.
 
     Attributes:
-        batches: how many batches ran.
+        batches, tasks: how many batches and tasks ran.
+        task_seconds: the seconds spent inside the tasks, summed over the workers.
     """
 
     def __init__(self, backend):
         self.backend = backend
         self.name = backend.name
-        self.batches = 0
+        self.batches = self.tasks = 0
+        self.task_seconds = 0.0
         self._started = False
         self._sent: set[str] = set()          # plans already sent to the workers
 
@@ -123,6 +125,8 @@ class ScheduledExecutor(Executor):
                 if store is not None:
                     store.add(chunks[task_id], d["columns"])
                 batch.stats["seconds"] += float(d["seconds"])
+                self.tasks += 1
+                self.task_seconds += float(d["seconds"])
                 bar.update(len(chunks[task_id]))
                 yield chunks[task_id], unpack_columns(d["columns"])
 

@@ -148,3 +148,22 @@ def test_the_tilted_peanut_has_the_upright_peanuts_events_turned():
         turned = [e for e in upright if e.kind == kind]
         assert _hausdorff([e.surface_curve for e in ours], [e.surface_curve @ R.T for e in turned]) < 1e-4
         assert _hausdorff([e.view_curve for e in ours], [e.view_curve @ R.T for e in turned]) < 1e-4
+
+
+def test_rays_across_a_semidefinite_direction_hit_only_the_surface():
+    from aspect_dist.rays import RayCaster
+
+    surface = example_surface("tilted-peanut")
+    axis = np.array([2.0, 3.0, 6.0]) / 7
+    rng = np.random.default_rng(3)
+    V = rng.normal(size=(20000, 3))
+    V -= 0.999 * np.outer(V @ axis, axis)               # almost perpendicular to the axis
+    V /= np.linalg.norm(V, axis=1, keepdims=True)
+    X = np.broadcast_to(1.2 * axis, V.shape)              # inside one of the bulbs
+    F = sympy.lambdify(XYZ, surface.F, "numpy")
+    lo, hi = surface.box
+    hits = RayCaster(surface).hits(X, V)
+    assert sum(len(t) for t in hits) >= 2 * len(V)        # every line crosses the surface
+    for x, v, t in zip(X, V, hits):
+        P = x + t[:, None] * v
+        assert ((P >= lo - 1e-6) & (P <= hi + 1e-6)).all() and np.abs(F(*P.T)).max() < 1e-6

@@ -88,10 +88,16 @@ def test_module_entry_point_exit_code(tmp_path):
                                               ([f"x{i}^10 - x{(i + 1) % 9}" for i in range(9)], 10 ** 9)])
 def test_a_start_system_too_large_is_refused_before_any_work(tmp_path, capsys, equations, count):
     path = tmp_path / "huge.phc"
-    path.write_text(ad.write_phc(ad.PolynomialSystem(equations)))
+    path.write_text(f"{len(equations)}\n" + "".join(f"{e};\n" for e in equations))
     code = main(["solve", str(path)])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert f"{count} paths" in err and "--max-paths" in err
-    assert main(["solve", str(path), "--max-paths", str(count - 1)]) == 2
-    assert f"limit of {count - 1}" in capsys.readouterr().err
+    assert f"{count} paths" in err
+
+
+def test_the_path_limit_is_an_option(tmp_path, capsys):
+    path = tmp_path / "cubics.phc"
+    path.write_text(ad.write_phc(ad.PolynomialSystem(["x^3 - y", "y^3 - 1"])))
+    assert main(["solve", str(path), "--max-paths", "8"]) == 2
+    assert "has 9 paths, more than the limit of 8 (raise it with max_paths=, --max-paths)" in capsys.readouterr().err
+    assert main(["solve", str(path), "--max-paths", "9"]) == 0

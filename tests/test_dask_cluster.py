@@ -81,9 +81,89 @@ def test_a_pool_process_killed_in_the_middle_of_a_solve(tmp_path):
         result=ad.solve(system, backend="processes", workers=2, checkpoint=checkpoint)), daemon=True)
     solver.start()
     assert _wait_for_records(checkpoint, 1, solver), "the solve ended before any task was recorded"
-    children = psutil.Process().children()
+    me = psutil.Process()
+    children = [c for c in me.children() if c.cmdline() == me.cmdline()]     # forked: the pool's, not a cluster's
     assert children, "no pool process to kill"
     os.kill(children[0].pid, signal.SIGKILL)          # breaks the pool: its tasks are retried
     killed_while_running = solver.is_alive()
     solver.join(timeout=300)
     assert killed_while_running and outcome["result"].to_json() == expected
+
+
+class _KillingExecutor:
+    """A real dask executor that kills one worker process of the cluster at a chosen moment:
+    ``delay`` seconds after batch number ``at_batch`` starts (0: before its tasks are sent)."""
+
+    def __init__(self, executor, address, at_batch: int, delay: float):
+        self.inner, self.address, self.at_batch, self.delay = executor, address, at_batch, delay
+        self.batches, self.killed = 0, None
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def _kill(self):
+        from distributed import Client
+
+        with Client(self.address, timeout="10s", set_as_default=False) as client:
+            pid = next(iter(client.run(os.getpid).values()))
+        os.kill(pid, signal.SIGKILL)              # the nanny starts a fresh worker, without any plan
+        self.killed = pid
+
+    def gather(self, batch):
+        from aspect_dist.execution import concatenate
+
+        return concatenate(list(self.run(batch)), batch.n_items)
+
+    def run(self, batch):
+        self.batches += 1
+        if self.batches == self.at_batch:
+            if self.delay:
+                threading.Timer(self.delay, self._kill).start()
+            else:
+                self._kill()
+        return self.inner.run(batch)
+
+
+def test_a_worker_killed_while_the_plan_reaches_the_workers(dask_cluster):
+    address, _, _ = dask_cluster
+    system = ad.example_system("cyclic6")
+    expected = ad.solve(system).to_json()
+    with ad.executor("dask", scheduler=address) as ex:
+        killer = _KillingExecutor(ex, address, at_batch=1, delay=0.05)   # the first tasks carry the plan
+        result = ad.solve(system, executor=killer)
+    assert killer.killed and result.to_json() == expected
+
+
+def test_a_worker_killed_between_two_solves_of_a_trace(dask_cluster):
+    address, _, _ = dask_cluster
+    args = (["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2))
+    expected = ad.trace_curve(*args).to_json()
+    with ad.executor("dask", scheduler=address) as ex:
+        killer = _KillingExecutor(ex, address, at_batch=3, delay=0)
+        graph = ad.trace_curve(*args, executor=killer)
+    assert killer.killed and killer.batches > 3 and graph.to_json() == expected
+
+
+def test_the_scheduler_killed_mid_run_is_one_error_line(tmp_path):
+    from conftest import free_port, stop
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
+                                  "--port", str(port), "--no-dashboard"], **quiet)
+    worker = subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
+                               "--nthreads", "1", "--no-dashboard"], **quiet)
+    checkpoint = tmp_path / "c7.ckpt"
+    try:
+        solver = subprocess.Popen([sys.executable, "-m", "aspect_dist", "solve", "cyclic7", "--backend", "dask",
+                                   "--scheduler", address, "--checkpoint", str(checkpoint)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert _wait_for_records(checkpoint, 1, timeout=180), "no task finished in time"
+        os.kill(scheduler.pid, signal.SIGKILL)
+        out, err = solver.communicate(timeout=180)
+    finally:
+        stop([worker, scheduler])
+    assert solver.returncode == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and err.startswith("aspect-dist: error: scheduler:"), err
+    assert checkpoint.stat().st_size > 0              # what was done stays

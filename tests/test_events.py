@@ -216,7 +216,7 @@ def test_events_cli_writes_json_and_figure(tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["x**2+y**2-z**2", "--box", "-1", "1"], "singular at (0, 0, 0)"),
-    (["z-x**2-y**2"], "not proved bounded"),
+    (["z-x**2-y**2"], "is unbounded"),
     (["x**2+y**2+z**2-cos(x)"], "not polynomial"),
     (["torus", "--kinds", "parabolic,bogus"], "kinds"),
 ])

@@ -187,7 +187,7 @@ def test_cli_graph_aspect_locate(tmp_path):
     (["aspect", "ellipsoid", "--view", "0", "0", "0"], "view: a direction cannot have length 0"),
     (["aspect", "ellipsoid", "--view", "nan", "0", "1"], "view: expected finite numbers"),
     (["locate", "missing.json", "0", "0", "1"], "graph: cannot read"),
-    (["graph", "z-x**2-y**2", "--out", "."], "not proved bounded"),
+    (["graph", "z-x**2-y**2", "--out", "."], "is unbounded"),
 ])
 def test_cli_errors_are_one_line(tmp_path, args, message):
     run = subprocess.run([sys.executable, "-m", "aspect_dist", *args], capture_output=True, text=True,

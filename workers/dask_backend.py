@@ -15,7 +15,7 @@ from aspect_dist.tasks import run_task
 
 from .base import Backend
 
-CONNECT_TIMEOUT = "5s"
+CONNECT_TIMEOUT = "15s"
 WAIT_SECONDS = 0.002        # how often a wait for tasks looks for finished ones
 POLL_SECONDS = 1.0          # how often it looks at the cluster's health
 WORKERLESS_SECONDS = 60     # a cluster without a worker for this long ends the run
@@ -56,6 +56,8 @@ class DaskBackend(Backend):
     def start(self) -> None:
         from distributed import Client
 
+        # a lost scheduler is reported once, as the SolveError of submit(), not logged as well
+        logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
         self.pools += 1
         if self.address is None:
             self._cluster = local_cluster(self.n_workers)
@@ -72,7 +74,7 @@ class DaskBackend(Backend):
         self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
 
     def _where(self) -> str:
-        return self.address or "the local cluster"
+        return f"the connection to {self.address}" if self.address else "the local cluster"
 
     def submit(self, tasks):
         from distributed import as_completed
