@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -296,25 +297,32 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     if isinstance(surface, ParametricSurface):
         surface.check_kinds(names)              # before any work
     say = report or (lambda line: None)
+
+    def trace(ex, name):
+        (_, curve, why_not), = geometry.curves([name])
+        if curve is None:
+            say(f"{name}: none ({why_not})")
+            return []
+        estimate = path_estimate(curve.equations, curve.variables, curve.groups, curve.faces, critical=critical)
+        say(f"{name}: about {estimate} paths to solve")
+        started = time.perf_counter()
+        graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
+                            faces=curve.faces, critical=critical, seed=seed, executor=ex)
+        seconds = time.perf_counter() - started
+        found = _arc_events(curve, graph, geometry)
+        say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {graph.stats['paths']} paths solved, "
+            f"{graph.stats['branches']} branches marched in {seconds:.1f} s")
+        if stats is not None:
+            stats[name] = dict(graph.stats, arcs=len(graph.arcs), seconds=seconds)
+        return found
+
     def work(ex):
-        events: list[VisualEvent] = []
-        for name, curve, why_not in geometry.curves(names):
-            if curve is None:
-                say(f"{name}: none ({why_not})")
-                continue
-            estimate = path_estimate(curve.equations, curve.variables, curve.groups, curve.faces, critical=critical)
-            say(f"{name}: about {estimate} paths to solve")
-            started = time.perf_counter()
-            graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
-                                faces=curve.faces, critical=critical, seed=seed, executor=ex)
-            seconds = time.perf_counter() - started
-            found = _arc_events(curve, graph, geometry)
-            say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {graph.stats['paths']} paths solved, "
-                f"{graph.stats['branches']} branches marched in {seconds:.1f} s")
-            if stats is not None:
-                stats[name] = dict(graph.stats, arcs=len(graph.arcs), seconds=seconds)
-            events += found
-        return events
+        if ex.n_workers == 1 or len(names) == 1:
+            return [e for name in names for e in trace(ex, name)]
+        # the traces are independent: while one prepares its systems in this process, the
+        # workers track the paths of the others (the events come out in the order of names)
+        with ThreadPoolExecutor(len(names)) as pool:
+            return [e for found in pool.map(lambda name: trace(ex, name), names) for e in found]
 
     return run_on(work, executor, backend, workers, scheduler)
 

@@ -7,7 +7,7 @@ For each example and worker count, computes the full opaque (or transparent) asp
 every event curve, occlusion, the view sphere's regions, one aspect per region — and prints the
 seconds of each step (events, occlusion, cells, aspects), the total, the regions and the distinct
 aspects, and how the run used its one executor: the pools it started and the batches of tasks
-it ran.  One worker is the serial backend (in this process), more are the processes backend.
+it ran, and the seconds spent inside tasks (the rest of a 1-worker run is the serial part).  One worker is the serial backend (in this process), more are the processes backend.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ def main() -> None:
     solve(PolynomialSystem(["x^2 - 1"]))        # load the compiled kernels first
     steps = ("events", "occlusion", "cells", "aspects")
     print(f"{'example':10} {'workers':>7} " + " ".join(f"{s:>9}" for s in steps)
-          + f" {'total s':>8} {'regions':>7} {'aspects':>7} {'pools':>5} {'batches':>7}")
+          + f" {'total s':>8} {'regions':>7} {'aspects':>7} {'pools':>5} {'batches':>7} {'tasks':>6} {'in tasks s':>10}")
     for name in args.examples.split(","):
         surface = example_surface(name)
         for workers in map(int, args.workers.split(",")):
@@ -41,7 +41,7 @@ def main() -> None:
             total = time.perf_counter() - started
             keys = {r.aspect.key for r in g.regions}
             print(f"{name:10} {workers:7d} " + " ".join(f"{g.timings[s]:9.1f}" for s in steps)
-                  + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d} {ex.pools:5d} {ex.batches:7d}", flush=True)
+                  + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d} {ex.pools:5d} {ex.batches:7d} {ex.tasks:6d} {ex.task_seconds:10.1f}", flush=True)
 
 
 if __name__ == "__main__":

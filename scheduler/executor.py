@@ -8,6 +8,7 @@ the items' results are put back in item order.
 from __future__ import annotations
 
 import sys
+import threading
 
 import msgpack
 import numpy as np
@@ -19,19 +20,24 @@ from aspect_dist.tasks import PlanMissing
 from .checkpoint import Checkpoint
 
 MAX_CHUNK = 20000         # items per task at most (memory)
-MIN_CHUNK = 16            # items per task at least, where there are that many (batch efficiency)
-CHUNKS_PER_WORKER = 4     # tasks per worker: load balance, retry and checkpoint granularity
+MIN_CHUNK = 4             # items per task at least, where there are that many (batch efficiency)
+CHUNKS_PER_WORKER = 2     # tasks per worker: load balance against the tracker's tail at the end of each task
+CHECKPOINT_CHUNKS = 8     # tasks at least when a checkpoint is written: a kill loses at most this fraction
 MAX_ATTEMPTS = 3          # a task that fails this many times fails the run
+INLINE_PLAN_BYTES = 1 << 20   # plans up to this size travel with every task
 
 
-def partition(indices: np.ndarray, n_workers: int, max_items: int | None = None) -> list[np.ndarray]:
-    """Split item indices into contiguous chunks: about ``CHUNKS_PER_WORKER`` per worker, each
-    within ``[MIN_CHUNK, MAX_CHUNK]`` items where possible, and at most ``max_items``."""
+def partition(indices: np.ndarray, n_workers: int, max_items: int | None = None,
+              checkpointed: bool = False) -> list[np.ndarray]:
+    """Split item indices into contiguous chunks: about ``CHUNKS_PER_WORKER`` per worker (at
+    least ``CHECKPOINT_CHUNKS`` when checkpointed), each within ``[MIN_CHUNK, MAX_CHUNK]`` items
+    where possible, and at most ``max_items``."""
     n = len(indices)
     if n == 0:
         return []
     largest = min(MAX_CHUNK, max_items or MAX_CHUNK)
-    count = max(1, min(n_workers * CHUNKS_PER_WORKER, n // MIN_CHUNK), -(-n // largest))
+    wanted = max(n_workers * CHUNKS_PER_WORKER, CHECKPOINT_CHUNKS if checkpointed else 1)
+    count = max(1, min(wanted, n // MIN_CHUNK), -(-n // largest))
     return [c for c in np.array_split(np.asarray(indices, dtype=np.int64), count) if c.size]
 
 
@@ -48,8 +54,9 @@ class ScheduledExecutor(Executor):
     Opening it (``with``, or the first batch) starts the backend — one pool, one cluster, one
     MPI executor for every batch of the run; under MPI the ranks other than 0 serve tasks
     there until rank 0 closes the run.  Each batch is cut into tasks (:func:`partition`); a
-    task's plan travels with it the first time a worker may need it and again when a worker
-    reports it missing; a failed task is retried up to :data:`MAX_ATTEMPTS` times; with a
+    plan of up to :data:`INLINE_PLAN_BYTES` travels with every task (a worker builds it once and
+    keeps it), a larger one with the first tasks of a batch and again when a worker reports it
+    missing; a failed task is retried up to :data:`MAX_ATTEMPTS` times; with a
     checkpoint every finished task is recorded and a rerun skips what was recorded.
 
     Attributes:
@@ -64,6 +71,7 @@ class ScheduledExecutor(Executor):
         self.task_seconds = 0.0
         self._started = False
         self._sent: set[str] = set()          # plans already sent to the workers
+        self._lock = threading.Lock()         # batches may come from several threads at once
 
     @property
     def n_workers(self) -> int:
@@ -100,8 +108,9 @@ class ScheduledExecutor(Executor):
         return self.backend.share(value)
 
     def run(self, batch: Batch):
-        self._start()
-        self.batches += 1
+        with self._lock:
+            self._start()
+            self.batches += 1
         store = Checkpoint(batch.checkpoint, batch.digest, batch.n_items) if batch.checkpoint is not None else None
         try:
             yield from self._run(batch, store)
@@ -117,7 +126,7 @@ class ScheduledExecutor(Executor):
                 done[indices] = True
                 yield indices, columns
         resumed = int(done.sum())
-        chunks = partition(np.flatnonzero(~done), self.n_workers, batch.kind.max_items)
+        chunks = partition(np.flatnonzero(~done), self.n_workers, batch.kind.max_items, store is not None)
         batch.stats.update(resumed=resumed, tasks=len(chunks), seconds=0.0)
         with _progress_bar(batch.progress, batch.n_items, resumed) as bar:
             for task_id, result in self._tasks(batch, chunks):
@@ -125,17 +134,23 @@ class ScheduledExecutor(Executor):
                 if store is not None:
                     store.add(chunks[task_id], d["columns"])
                 batch.stats["seconds"] += float(d["seconds"])
-                self.tasks += 1
-                self.task_seconds += float(d["seconds"])
+                with self._lock:
+                    self.tasks += 1
+                    self.task_seconds += float(d["seconds"])
                 bar.update(len(chunks[task_id]))
                 yield chunks[task_id], unpack_columns(d["columns"])
 
     def _tasks(self, batch: Batch, chunks: list[np.ndarray]):
         """``(task id, result bytes)`` for each chunk, retrying failures."""
         payloads = {i: batch.task(c) for i, c in enumerate(chunks)}
-        first = batch.digest not in self._sent
-        self._sent.add(batch.digest)
-        pending = {i: (p, batch.plan_bytes if first and i < self.n_workers else None) for i, p in payloads.items()}
+        with self._lock:
+            first = batch.digest not in self._sent
+            self._sent.add(batch.digest)
+        # a small plan rides with every task (cheaper than a worker's round trip to ask for it);
+        # a large one with the first wave of a new plan, and again to a worker that misses it
+        inline = len(batch.plan_bytes) <= INLINE_PLAN_BYTES
+        pending = {i: (p, batch.plan_bytes if inline or (first and i < 2 * self.n_workers) else None)
+                   for i, p in payloads.items()}
         failures = dict.fromkeys(payloads, 0)
         while pending:
             retry = {}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing
+import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
@@ -16,7 +17,7 @@ class ProcessBackend(Backend):
     task brings it and keeps it (:mod:`aspect_dist.tasks`).
 
     A worker that dies breaks the pool: the tasks it held are reported failed and a fresh pool
-    replaces it, so the scheduler's retry runs them again.
+    replaces it, so the scheduler's retry runs them again.  Several threads may submit at once.
     """
 
     name = "processes"
@@ -24,6 +25,7 @@ class ProcessBackend(Backend):
     def __init__(self, n_workers: int):
         self.n_workers = n_workers
         self._pool = None
+        self._lock = threading.Lock()      # batches may come from several threads at once
 
     def _fresh_pool(self):
         methods = multiprocessing.get_all_start_methods()
@@ -35,14 +37,20 @@ class ProcessBackend(Backend):
         self._pool = self._fresh_pool()
 
     def submit(self, tasks):
-        futures = {self._pool.submit(run_task, task, plan): task_id for task_id, (task, plan) in tasks.items()}
-        broken = False
+        pool, futures, broken = self._pool, {}, False
+        for task_id, (task, plan) in tasks.items():
+            try:
+                futures[pool.submit(run_task, task, plan)] = task_id
+            except (BrokenProcessPool, RuntimeError) as exc:    # replaced meanwhile: retried on the new one
+                broken = True
+                yield task_id, exc
         for task_id, outcome in completed(futures, as_completed):
             broken = broken or isinstance(outcome, BrokenProcessPool)
             yield task_id, outcome
-        if broken:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = self._fresh_pool()
+        with self._lock:
+            if broken and self._pool is pool:
+                pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = self._fresh_pool()
 
     def close(self) -> None:
         if self._pool is not None:

@@ -1,0 +1,95 @@
+"""The fixed costs of each executor: per run, per batch and per task, on 1 and 2 workers.
+
+    python benchmarks/bench_overhead.py [--backends serial,processes,dask,mpi] [--tasks 400]
+
+Each backend runs in a fresh process (MPI under ``mpiexec -n W+1``).  Measured there:
+
+* ``open s`` — starting the executor (pool, ``LocalCluster``, MPI executor) and closing it;
+* ``per task ms`` — a batch of ``--tasks`` tasks that each track one path of a tiny system
+  (``x^2 - 1``), less the seconds spent inside the tasks, per task and per worker: the cost of
+  sending a task, running the task function's envelope and receiving its result;
+* ``per batch ms`` — 100 batches of one such task each (a new plan every time, so each batch
+  also ships its plan): the latency of one round trip through the executor.
+
+These are the inputs of the speed-up model in the README.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+def measure(backend: str, workers: int, n_tasks: int) -> dict | None:
+    import numpy as np
+
+    import aspect_dist as ad
+    from aspect_dist.execution import Batch
+    from aspect_dist.solve import TRACK, make_plan
+
+    ad.solve(["x^2 - 1"])                                   # the kernels, compiled or loaded
+    _, plan = make_plan(["x^2 - 1"])
+    started = time.perf_counter()
+    with ad.executor(backend, workers=None if backend in ("serial", "mpi") else workers) as ex:
+        opened = time.perf_counter() - started
+        if not ex.is_root:
+            return None
+        ex.gather(Batch(TRACK, plan, {"paths": np.zeros(2 * ex.n_workers, np.int64)}))   # warm workers
+        # one path per task: the batch's items are cut into one task each
+        batch = Batch(replace(TRACK, max_items=1), plan, {"paths": np.zeros(n_tasks, np.int64)})
+        t = time.perf_counter()
+        ex.gather(batch)
+        wall = time.perf_counter() - t
+        per_task = (wall - batch.stats["seconds"] / ex.n_workers) / n_tasks * ex.n_workers
+        t = time.perf_counter()
+        for k in range(100):
+            _, other = make_plan(["x^2 - 1"], seed=k + 1)         # a plan the workers have not seen
+            ex.gather(Batch(TRACK, other, {"paths": np.zeros(1, np.int64)}))
+        per_batch = (time.perf_counter() - t) / 100
+        closing = time.perf_counter()
+    return {"backend": backend, "workers": ex.n_workers, "open_seconds": opened + time.perf_counter() - closing,
+            "per_task_ms": 1e3 * per_task, "per_batch_ms": 1e3 * per_batch}
+
+
+def launch(backend: str, workers: int, n_tasks: int) -> dict:
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--measure", backend, str(workers), "--tasks", str(n_tasks)]
+    if backend == "mpi":
+        mpiexec = Path(sys.executable).parent / "mpiexec"
+        cmd = [str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec"), "-n", str(workers + 1)] + cmd
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **ONE_THREAD))
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed:\n{proc.stderr}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--backends", default="serial,processes,dask,mpi")
+    parser.add_argument("--workers", default="1,2")
+    parser.add_argument("--tasks", type=int, default=400)
+    parser.add_argument("--measure", nargs=2, metavar=("BACKEND", "WORKERS"), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.measure:
+        st = measure(args.measure[0], int(args.measure[1]), args.tasks)
+        if st is not None:
+            print(json.dumps(st))
+        return
+    print(f"{'backend':10} {'workers':>7} {'open s':>7} {'per task ms':>11} {'per batch ms':>12}")
+    for backend in args.backends.split(","):
+        for w in ([1] if backend == "serial" else map(int, args.workers.split(","))):
+            st = launch(backend, w, args.tasks)
+            print(f"{backend:10} {st['workers']:7d} {st['open_seconds']:7.2f} {st['per_task_ms']:11.2f} "
+                  f"{st['per_batch_ms']:12.2f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
