@@ -55,6 +55,7 @@ EVENT_KINDS = {"parabolic": ("lip", "beak_to_beak"), "flecnodal": ("swallowtail"
 # the smallest degree of a surface (containing no line) with the event
 MINIMUM_DEGREE = {"parabolic": 2, "flecnodal": 4, "tangent_crossing": 4, "cusp_crossing": 5, "triple_point": 6}
 V_SYMBOLS = sympy.symbols("a b c")
+MU, NU, W, U = sympy.symbols("mu nu w u")   # distances from X_1 to X_2, X_3 along V; their saturations
 MIN_SEPARATION = 1e-3      # the closest contact points of a traced multilocal event, over the box size
 V_BOX = 1.0 + 1e-2         # the box of a unit direction's coordinates
 
@@ -145,55 +146,94 @@ def _compositions(m: int, parts: int):
 
 
 def event_curve(surface: ImplicitSurface, name: str) -> EventCurve:
-    """The system of the event curve ``name`` of ``surface`` (see the module's description)."""
-    F, (lo, hi) = surface.F, surface.box
-    boxed = not surface.bounded
-    X, V = list(XYZ), list(V_SYMBOLS)
-    xyz_faces = [str(v) for v in X] if boxed else []
-    if name == "parabolic":
-        return EventCurve(name, [F, parabolic_equation(F)], X, [[str(v) for v in X]], lo.copy(), hi.copy(),
-                          xyz_faces)
-    c = line_coefficients(F)
-    unit = sum(v ** 2 for v in V) - 1
-    vlo, vhi = np.full(3, -V_BOX), np.full(3, V_BOX)
-    if name == "flecnodal":
-        return EventCurve(name, c[:4] + [unit], X + V, [[str(v) for v in X], [str(v) for v in V]],
-                          np.concatenate([lo, vlo]), np.concatenate([hi, vhi]), xyz_faces)
-    size = float(np.linalg.norm(hi - lo))
-    W = 1.0 / (MIN_SEPARATION * size)
-    mu, w = sympy.symbols("mu w")
-    if name == "tangent_crossing":
-        g = c[2:]
-        N1 = [sympy.diff(F, v) for v in X]
-        DN = []
-        for n in N1:
-            e = line_coefficients(n)
-            DN.append(divided_difference(e, [0, mu]) if len(e) > 1 else sympy.Integer(0))
-        det = sympy.expand(sympy.Matrix([N1, DN, V]).det())
-        equations = [c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]), det, unit]
-        R = 1.01 * size
-        return EventCurve(name, equations, X + V + [mu], [[str(v) for v in X], [str(v) for v in V], ["mu"]],
-                          np.concatenate([lo, vlo, [-R]]), np.concatenate([hi, vhi, [R]]),
-                          xyz_faces + (["mu"] if boxed else []), n_points=2)
-    elif name == "cusp_crossing":
-        h = c[3:]
-        equations = [c[0], c[1], c[2], divided_difference(h, [mu]), divided_difference(h, [mu, mu]), unit,
-                     mu * w - 1]
-    elif name == "triple_point":
-        nu, u = sympy.symbols("nu u")
-        g = c[2:]
-        equations = [c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]),
-                     divided_difference(g, [mu, mu, nu]), divided_difference(g, [mu, mu, nu, nu]), unit,
-                     mu * w - 1, nu * u - 1]
-        variables = X + V + [mu, nu, w, u]
-        groups = [[str(v) for v in X], [str(v) for v in V], ["mu"], ["nu"], ["w"], ["u"]]
-        R = 1.01 * size
-        return EventCurve(name, equations, variables, groups,
-                          np.concatenate([lo, vlo, [-R, -R, -W, -W]]), np.concatenate([hi, vhi, [R, R, W, W]]),
-                          xyz_faces + (["mu", "nu"] if boxed else []) + ["w", "u"], n_points=3)
-    else:
+    """The system of the event curve ``name`` of ``surface`` (see the module's description).
+
+    Raises:
+        InvalidInputError: ``name`` is not one of :data:`EVENT_CURVES`.
+    """
+    if name not in EVENT_BUILDERS:
         raise InvalidInputError(f"kinds: expected event curves among {', '.join(EVENT_CURVES)}, got {name!r}")
-    R = 1.01 * size
-    return EventCurve(name, equations, X + V + [mu, w], [[str(v) for v in X], [str(v) for v in V], ["mu"], ["w"]],
-                      np.concatenate([lo, vlo, [-R, -W]]), np.concatenate([hi, vhi, [R, W]]),
-                      xyz_faces + (["mu"] if boxed else []) + ["w"], n_points=2)
+    return EVENT_BUILDERS[name](surface)
+
+
+def _parabolic(surface: ImplicitSurface) -> EventCurve:
+    """Eq. (12): ``F = 0`` and the parabolic equation, in ``X``."""
+    F, (lo, hi) = surface.F, surface.box
+    X = list(XYZ)
+    return EventCurve("parabolic", [F, parabolic_equation(F)], X, [_names(X)], lo.copy(), hi.copy(),
+                      _names(X) if not surface.bounded else [])
+
+
+def _flecnodal(surface: ImplicitSurface) -> EventCurve:
+    """Eq. (13): four-point contact ``c_0 = c_1 = c_2 = c_3 = 0``, in ``(X, V)``."""
+    c = line_coefficients(surface.F)
+    return _curve_in_x_v(surface, "flecnodal", c[:4] + [_unit()], [], [])
+
+
+def _tangent_crossing(surface: ImplicitSurface) -> EventCurve:
+    """Eq. (15): ``c_0 = c_1 = 0``, ``μ`` a double root of ``f / s^2`` and
+    ``det(N_1, ∇F[X_1, X_2], V) = 0``, in ``(X, V, μ)``."""
+    F = surface.F
+    c = line_coefficients(F)
+    g = c[2:]
+    N1 = [sympy.diff(F, v) for v in XYZ]
+    DN = []
+    for n in N1:
+        e = line_coefficients(n)
+        DN.append(divided_difference(e, [0, MU]) if len(e) > 1 else sympy.Integer(0))
+    det = sympy.expand(sympy.Matrix([N1, DN, list(V_SYMBOLS)]).det())
+    equations = [c[0], c[1], divided_difference(g, [MU]), divided_difference(g, [MU, MU]), det, _unit()]
+    return _curve_in_x_v(surface, "tangent_crossing", equations, [MU], [])
+
+
+def _cusp_crossing(surface: ImplicitSurface) -> EventCurve:
+    """Eq. (16): ``c_0 = c_1 = c_2 = 0`` and ``μ`` a double root of ``f / s^3``, saturated by
+    ``μ w = 1``, in ``(X, V, μ, w)``."""
+    c = line_coefficients(surface.F)
+    h = c[3:]
+    equations = [c[0], c[1], c[2], divided_difference(h, [MU]), divided_difference(h, [MU, MU]), _unit(),
+                 MU * W - 1]
+    return _curve_in_x_v(surface, "cusp_crossing", equations, [MU], [W])
+
+
+def _triple_point(surface: ImplicitSurface) -> EventCurve:
+    """Eq. (14): ``c_0 = c_1 = 0`` and ``f / s^2`` with double roots at ``μ`` and ``ν``, saturated
+    by ``μ w = 1`` and ``ν u = 1``, in ``(X, V, μ, ν, w, u)``."""
+    c = line_coefficients(surface.F)
+    g = c[2:]
+    equations = [c[0], c[1], divided_difference(g, [MU]), divided_difference(g, [MU, MU]),
+                 divided_difference(g, [MU, MU, NU]), divided_difference(g, [MU, MU, NU, NU]), _unit(),
+                 MU * W - 1, NU * U - 1]
+    return _curve_in_x_v(surface, "triple_point", equations, [MU, NU], [W, U])
+
+
+# the builder of each event curve's system, from the surface
+EVENT_BUILDERS = {"parabolic": _parabolic, "flecnodal": _flecnodal, "tangent_crossing": _tangent_crossing,
+                  "cusp_crossing": _cusp_crossing, "triple_point": _triple_point}
+
+
+def _curve_in_x_v(surface: ImplicitSurface, name: str, equations: list, distances: list,
+                  saturations: list) -> EventCurve:
+    """The :class:`EventCurve` of ``equations`` in ``(X, V, distances, saturations)``: one group
+    per unknown besides ``X`` and ``V``; the box of the surface, ``|V_i| <= V_BOX``, distances
+    within 1.01 box diagonals (crossed where the surface is boxed) and saturation unknowns within
+    ``1 / (MIN_SEPARATION · diagonal)`` (crossed where the event curve nears ``μ = 0``)."""
+    lo, hi = surface.box
+    X, V = list(XYZ), list(V_SYMBOLS)
+    size = float(np.linalg.norm(hi - lo))
+    R, Wmax = 1.01 * size, 1.0 / (MIN_SEPARATION * size)
+    bound = [R] * len(distances) + [Wmax] * len(saturations)
+    faces = (_names(X) + _names(distances) if not surface.bounded else []) + _names(saturations)
+    return EventCurve(name, equations, X + V + distances + saturations,
+                      [_names(X), _names(V)] + [[str(v)] for v in distances + saturations],
+                      np.concatenate([lo, np.full(3, -V_BOX), -np.array(bound)]),
+                      np.concatenate([hi, np.full(3, V_BOX), bound]), faces, n_points=1 + len(distances))
+
+
+def _unit() -> sympy.Expr:
+    """``V · V - 1``."""
+    return sum(v ** 2 for v in V_SYMBOLS) - 1
+
+
+def _names(symbols) -> list[str]:
+    return [str(v) for v in symbols]
