@@ -1,83 +1,25 @@
-"""Shared fixtures: reference systems and their PHCpack solution lists."""
+"""Shared fixtures (reference data, a dask cluster, the torus's events) and the skip of the
+``mpi`` tests where ``mpiexec`` is missing."""
 
 from __future__ import annotations
 
-import os
-import re
-import shutil
-import signal
-import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
-import numpy as np
 import pytest
-import sympy
 
-DATA = Path(__file__).parent / "data"
-
-
-def phc_solutions(name: str) -> np.ndarray:
-    """The solutions PHCpack listed after the system in ``tests/data/NAME.phc``, ``(k, n)``."""
-    text = (DATA / f"{name}.phc").read_text().split("THE SOLUTIONS")[1]
-    blocks = text.split("the solution for t :")[1:]
-    rows = []
-    for block in blocks:
-        coords = re.findall(r"^\s*(\w+)\s*:\s*(\S+)\s+(\S+)\s*$", block.split("==")[0], flags=re.M)
-        rows.append({name: complex(float(re_), float(im)) for name, re_, im in coords})
-    return rows
+from helpers import DATA, find_tool, free_port, stop
 
 
-def random_dense_system(n: int, degree: int, seed: int) -> list:
-    """``n`` dense polynomials of the given degree in ``n`` unknowns with random complex coefficients."""
-    rng = np.random.default_rng(seed)
-    xs = sympy.symbols(f"x1:{n + 1}")
-    monomials = sorted(sympy.itermonomials(xs, degree), key=sympy.default_sort_key)
-    eqs = []
-    for _ in range(n):
-        c = rng.normal(size=len(monomials)) + 1j * rng.normal(size=len(monomials))
-        eqs.append(sum(complex(ci) * m for ci, m in zip(c, monomials)))
-    return eqs, list(xs)
+def pytest_runtest_setup(item):
+    if item.get_closest_marker("mpi") and find_tool("mpiexec") is None:
+        pytest.skip("mpiexec not found beside this Python or on the PATH")
 
 
 @pytest.fixture
 def data_dir() -> Path:
     return DATA
-
-
-def random_bilinear_system(seed: int) -> list[str]:
-    """Four random equations of bidegree (1, 1) in the groups {x1, x2}, {y1, y2}: 6 roots."""
-    rng = np.random.default_rng(seed)
-    monomials = ["x1*y1", "x1*y2", "x2*y1", "x2*y2", "x1", "x2", "y1", "y2", "1"]
-    return [" + ".join(f"({c:.6f})*{m}" for c, m in zip(rng.normal(size=9), monomials)) for _ in range(4)]
-
-
-def tool(name: str) -> str:
-    """An executable installed beside this Python (the venv's ``mpiexec``), else on the PATH."""
-    beside = Path(sys.executable).parent / name
-    return str(beside) if beside.exists() else (shutil.which(name) or name)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def stop(processes) -> None:
-    """Stop processes by their ids: SIGTERM, then SIGKILL for any still running after 20 s."""
-    for p in processes:
-        if p.poll() is None:
-            os.kill(p.pid, signal.SIGTERM)
-    deadline = time.monotonic() + 20
-    for p in processes:
-        try:
-            p.wait(timeout=max(0.1, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            os.kill(p.pid, signal.SIGKILL)
-            p.wait()
 
 
 @pytest.fixture(scope="module")

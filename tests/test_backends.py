@@ -8,7 +8,7 @@ import pytest
 
 import aspect_dist as ad
 from aspect_dist.cli import main
-from conftest import random_dense_system, tool
+from helpers import random_dense_system, tool
 
 SYSTEMS = ["cyclic5", "katsura5", "dense"]
 
@@ -41,7 +41,8 @@ def _solve_under_mpiexec(path, out):
     return out.read_text()
 
 
-@pytest.fixture(params=["serial", "processes", "dask", "mpi"])
+@pytest.fixture(params=["serial", "processes", pytest.param("dask", marks=pytest.mark.dask),
+                        pytest.param("mpi", marks=pytest.mark.mpi)])
 def backend_solve(request, capsys):
     """``solve(path, out) -> JSON text`` on one backend, with 2 workers where it has workers."""
     name = request.param

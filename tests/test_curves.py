@@ -11,7 +11,7 @@ import aspect_dist as ad
 from aspect_dist import InvalidInputError, SystemFormatError
 from aspect_dist.cli import main
 from aspect_dist.curves import trace_curve
-from conftest import tool
+from helpers import tool
 
 R, r = 2.0, 1.0
 TORUS = f"(x^2+y^2+z^2+{R * R - r * r})^2 - {4 * R * R}*(x^2+y^2)"
@@ -110,6 +110,7 @@ def test_json_contract(graphs, tmp_path, capsys):
     assert doc == json.loads(graphs["lemniscate"].to_json())
 
 
+@pytest.mark.mpi
 def test_same_graph_under_mpi(graphs, tmp_path):
     out = tmp_path / "viviani.json"
     cmd = [tool("mpiexec"), "-n", "3", sys.executable, "-m", "aspect_dist", "curve", "x^2+y^2+z^2-4",
@@ -119,6 +120,7 @@ def test_same_graph_under_mpi(graphs, tmp_path):
     assert out.read_text().strip() == graphs["viviani"].to_json()
 
 
+@pytest.mark.dask
 def test_same_graph_on_a_dask_cluster(graphs, dask_cluster):
     address, _, _ = dask_cluster
     g = trace_curve(["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2), backend="dask", scheduler=address)
@@ -139,6 +141,7 @@ def test_bad_input(kwargs, error, message):
         trace_curve(**kwargs)
 
 
+@pytest.mark.dask
 def test_same_graph_on_a_local_cluster_started_for_the_trace(graphs):
     g = trace_curve(["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2), backend="dask", workers=2)
     assert g.to_json() == graphs["lemniscate"].to_json()

@@ -5,7 +5,7 @@ import sympy
 
 from aspect_dist import CompiledSystem, PolynomialSystem
 from aspect_dist.evaluation import evaluate_numpy
-from conftest import random_dense_system
+from helpers import random_dense_system
 
 
 def _points(rng, B, m):

@@ -14,7 +14,7 @@ from aspect_dist.events import divided_difference, event_curve, parabolic_equati
 from aspect_dist.examples import example_surface
 from aspect_dist.surfaces import XYZ, ImplicitSurface
 from aspect_dist.visual_events import _ImplicitGeometry, events_to_json, visual_events
-from conftest import tool
+from helpers import tool
 
 LOCAL = ["parabolic", "flecnodal"]
 
@@ -192,10 +192,16 @@ def test_events_json_follows_the_contract(menn_events):
         assert all(len(p) == 3 for p in e["view_curve"] + e["surface_curve"])
 
 
-def test_the_same_events_on_every_backend(menn_events, tmp_path):
+@pytest.mark.dask
+def test_the_same_events_on_dask(menn_events):
     reference = events_to_json(example_surface("menn"), menn_events)
     dask = visual_events(example_surface("menn"), kinds=LOCAL, backend="dask", workers=2)
     assert events_to_json(example_surface("menn"), dask) == reference
+
+
+@pytest.mark.mpi
+def test_the_same_events_under_mpiexec(menn_events, tmp_path):
+    reference = events_to_json(example_surface("menn"), menn_events)
     out = tmp_path / "mpi"
     run = subprocess.run([tool("mpiexec"), "-n", "3", sys.executable, "-m", "aspect_dist", "events", "menn",
                           "--kinds", "parabolic,flecnodal", "--backend", "mpi", "--out", str(out)],

@@ -5,7 +5,7 @@ import pytest
 
 import aspect_dist as ad
 from aspect_dist import InvalidInputError, ReturnCode, SystemFormatError
-from conftest import phc_solutions, random_bilinear_system, random_dense_system
+from helpers import phc_solutions, random_bilinear_system, random_dense_system
 
 SEEDS = list(range(6))
 

@@ -3,7 +3,7 @@ import numpy as np
 from aspect_dist import MultiHomogeneousStart, PolynomialSystem, TotalDegreeStart, straight_line
 from aspect_dist.start_systems import bezout_number
 from aspect_dist.tracker import LineSegment, track
-from conftest import random_bilinear_system
+from helpers import random_bilinear_system
 
 
 def test_total_degree_start_solutions_are_distinct_roots():
