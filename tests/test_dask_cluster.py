@@ -8,6 +8,8 @@ import sys
 import threading
 import time
 
+import pytest
+
 import aspect_dist as ad
 from aspect_dist.cli import main
 
@@ -28,6 +30,7 @@ def _wait_for_records(path, count, thread=None, timeout=120):
     return False
 
 
+@pytest.mark.dask
 def test_cli_solves_through_a_running_scheduler(dask_cluster, tmp_path, capsys):
     address, scheduler, workers = dask_cluster
     out = tmp_path / "k5.json"
@@ -44,6 +47,7 @@ def test_cli_solves_through_a_running_scheduler(dask_cluster, tmp_path, capsys):
     assert scheduler.poll() is None and all(w.poll() is None for w in workers)
 
 
+@pytest.mark.dask
 def test_a_worker_killed_in_the_middle_of_a_solve(dask_cluster, tmp_path):
     from distributed import Client
 
