@@ -13,7 +13,7 @@ from aspect_dist.aspects import aspects_at
 from aspect_dist.examples import example_surface
 from aspect_dist.graph import AspectGraph, aspect_graph
 
-from conftest import tool
+from helpers import tool
 from raster import raster_topology
 
 EXAMPLES = ["ellipsoid", "torus", "bean", "squash", "dimpled"]
@@ -63,7 +63,8 @@ TRANSPARENT = [(0, 0, 1), (4, 2, 1), (4, 0, 0), (4, 0, 0), (4, 2, 1), (0, 0, 1)]
 OPAQUE = [(0, 0, 1), (2, 2, 1), (2, 0, 0), (2, 0, 0), (2, 2, 1), (0, 0, 1)]
 
 
-@pytest.mark.parametrize("opaque, expected", [(False, TRANSPARENT), (True, OPAQUE)])
+@pytest.mark.parametrize("opaque, expected", [pytest.param(False, TRANSPARENT, marks=pytest.mark.slow),
+                                               (True, OPAQUE)])
 def test_torus_bands(graphs, opaque, expected):
     g = graphs("torus", opaque)
     assert len(g.regions) == 6
@@ -88,6 +89,7 @@ def test_torus_bands(graphs, opaque, expected):
     assert kinds[tuple(sorted((by_band[2].id, by_band[3].id)))] & {"lip", "beak_to_beak"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_view_sampling(graphs, name):
     """200 random views: each located in a region; away from the event curves the aspect seen
@@ -116,6 +118,7 @@ def test_view_sampling(graphs, name):
         assert raster_topology(surface, V) == (a.components, a.holes), f"view {V.tolist()}"
 
 
+@pytest.mark.slow
 def test_areas_sum_to_the_sphere(graphs):
     for name in ("torus", "dimpled"):
         assert sum(r.area for r in graphs(name).regions) == pytest.approx(4 * np.pi, abs=1e-6)
@@ -151,12 +154,19 @@ def test_unreadable_graph_files(tmp_path):
         AspectGraph.read(tmp_path / "other.json")
 
 
-def test_backends_agree(graphs, tmp_path):
-    """Steps 2–4 on dask (2 workers) and under ``mpiexec -n 3`` give the serial graph."""
+@pytest.mark.dask
+def test_dask_agrees(graphs):
+    """Steps 2–4 on dask (2 workers) give the serial graph."""
     reference = graphs("torus")
     surface = example_surface("torus")
     dask = aspect_graph(surface, events=reference.events, backend="dask", workers=2)
     assert dask.to_dict()["regions"] == reference.to_dict()["regions"]
+
+
+@pytest.mark.mpi
+def test_mpiexec_agrees(graphs, tmp_path):
+    """Steps 2–4 under ``mpiexec -n 3`` give the serial graph."""
+    reference = graphs("torus")
     events = tmp_path / "events.json"
     events.write_text(json.dumps({"events": [e.to_dict() for e in reference.events]}))
     out = tmp_path / "mpi"
