@@ -128,6 +128,7 @@ class _KillingExecutor:
         return self.inner.run(batch)
 
 
+@pytest.mark.dask
 def test_a_worker_killed_while_the_plan_reaches_the_workers(dask_cluster):
     address, _, _ = dask_cluster
     system = ad.example_system("cyclic6")
@@ -138,6 +139,7 @@ def test_a_worker_killed_while_the_plan_reaches_the_workers(dask_cluster):
     assert killer.killed and result.to_json() == expected
 
 
+@pytest.mark.dask
 def test_a_worker_killed_between_two_solves_of_a_trace(dask_cluster):
     address, _, _ = dask_cluster
     args = (["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2))
@@ -148,8 +150,9 @@ def test_a_worker_killed_between_two_solves_of_a_trace(dask_cluster):
     assert killer.killed and killer.batches > 3 and graph.to_json() == expected
 
 
+@pytest.mark.dask
 def test_the_scheduler_killed_mid_run_is_one_error_line(tmp_path):
-    from conftest import free_port, stop
+    from helpers import free_port, stop
 
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import free_port, tool
+from helpers import free_port, tool
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]
 

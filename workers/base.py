@@ -46,6 +46,14 @@ class Backend(ABC):
         return value
 
 
+def one_blas_thread() -> None:
+    """Limit this worker process to one BLAS thread: a machine's cores are shared out as
+    workers, and a second BLAS thread per worker only competes with the other workers."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+
+
 def completed(futures: dict, as_completed) -> Iterator[tuple[int, bytes | BaseException]]:
     """``(task id, result or exception)`` for each of ``futures`` (future → task id) as it
     completes, ``as_completed`` being the executor's own iterator over finished futures."""
