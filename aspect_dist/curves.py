@@ -25,6 +25,9 @@ one sweep: every start solution moved to every value, one batch of tasks on the 
 
 from __future__ import annotations
 
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import sympy
 
@@ -91,8 +94,9 @@ class CurveTracer:
         self.expressions = [p.as_expr() for p in system.equations]
         self.slice_system = PolynomialSystem(self.expressions, variables=others,
                                              parameters=[system.variables[sweep]])
-        self.rng = np.random.default_rng(seed)
-        self._generic = None        # (c*, the finite solutions of the generic slice)
+        self._generic: dict = {}    # j -> (system, c*, finite solutions of the generic section X_j = c*)
+        self._locks = {j: threading.Lock() for j in range(system.n_variables)}
+        self._count = threading.Lock()
         self._critical_compiled = None
 
     def _full(self, c: float, Y: np.ndarray) -> np.ndarray:
@@ -160,47 +164,70 @@ class CurveTracer:
 
     def _solve(self, system, **kwargs):
         result = solve(system, executor=self.executor, seed=self.seed, **kwargs)
-        self.paths += result.n_paths
+        with self._count:
+            self.paths += result.n_paths
         return result
+
+    def together(self, *calls) -> list:
+        """The values of ``calls`` (functions of no argument): independent solves, run
+        concurrently on an executor of several workers (their batches then share the workers)."""
+        if self.executor.n_workers == 1 or len(calls) < 2:
+            return [call() for call in calls]
+        with ThreadPoolExecutor(len(calls)) as pool:
+            return [f.result() for f in [pool.submit(call) for call in calls]]
+
+    def _generic_section(self, j: int):
+        """``(system, c*, start)``: the section ``X_j = c*`` of the curve at a generic complex
+        ``c*`` (drawn from the seed and ``j`` alone, so that the order the sections are asked
+        for does not matter), solved once and kept for every section of ``X_j`` the trace needs.
+        Each coordinate has its own generic section: a section is only ever moved along its
+        own coordinate, never to a hyperplane of another coordinate."""
+        with self._locks[j]:
+            if j not in self._generic:
+                x = self.system.variables[j]
+                others = [v for k, v in enumerate(self.system.variables) if k != j]
+                system = (self.slice_system if j == self.sweep else
+                          PolynomialSystem(self.expressions, variables=others, parameters=[x]))
+                rng = np.random.default_rng([self.seed, j])
+                c_star = complex(rng.normal(), rng.normal())
+                start = self._solve(system, parameters=[c_star], **self._start(without=str(x)))
+                self._generic[j] = (system, c_star, start.solutions(only_nonsingular=True))
+            return self._generic[j]
 
     def _sweep(self, system, start, c_star: complex, values) -> list[np.ndarray]:
         """The solutions ``start`` of ``system`` at ``c*`` moved to each value (one batch)."""
         if not len(start) or not len(values):
             return [np.zeros((0, system.n_variables), complex) for _ in values]
         moved = sweep(system, start, [c_star], [[v] for v in values], executor=self.executor, seed=self.seed)
-        self.paths += sum(r.n_paths for r in moved)
+        with self._count:
+            self.paths += sum(r.n_paths for r in moved)
         return [r.solutions() for r in moved]
 
     def sections(self, j: int, values) -> list[np.ndarray]:
-        """Real points of ``Γ ∩ {X_j = c}`` in the box for each value: one generic complex
-        hyperplane ``X_j = c*`` is solved and moved to each (solved directly where an equation
-        involves ``X_j`` alone)."""
+        """Real points of ``Γ ∩ {X_j = c}`` in the box for each value: the generic complex
+        section ``X_j = c*`` moved to each (solved directly where an equation involves ``X_j``
+        alone)."""
         x = self.system.variables[j]
         others = [v for k, v in enumerate(self.system.variables) if k != j]
         if any(not (e.free_symbols & set(others)) for e in self.expressions):
             return [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
                                                               variables=self.system.variables),
                                              **self._start()).solutions(), self.lo, self.hi) for c in values]
-        face = PolynomialSystem(self.expressions, variables=others, parameters=[x])
-        c_star = complex(self.rng.normal(), self.rng.normal())
-        start = self._solve(face, parameters=[c_star], **self._start(without=str(x))).solutions(only_nonsingular=True)
-        moved = self._sweep(face, start, c_star, [float(c) for c in values])
+        system, c_star, start = self._generic_section(j)
+        moved = self._sweep(system, start, c_star, [float(c) for c in values])
         return [_real_points(np.insert(Y, j, c, axis=1), self.lo, self.hi) for c, Y in zip(values, moved)]
 
     def box_points(self) -> np.ndarray:
-        """Real points where the curve meets a face of the box (step 2)."""
-        found = [X for j in self.faces for X in self.sections(j, [self.lo[j], self.hi[j]])]
+        """Real points where the curve meets a face of the box (step 2), every face variable's
+        sections at once."""
+        found = self.together(*[lambda j=j: self.sections(j, [self.lo[j], self.hi[j]]) for j in self.faces])
+        found = [X for pair in found for X in pair]
         return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
 
     def slices(self, values: np.ndarray) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
-        if self._generic is None:           # solved once, moved to every slice
-            c_star = complex(self.rng.normal(), self.rng.normal())
-            generic = self._solve(self.slice_system, parameters=[c_star],
-                                  **self._start(without=str(self.system.variables[self.sweep])))
-            self._generic = (c_star, generic.solutions(only_nonsingular=True))
-        c_star, start = self._generic
-        moved = self._sweep(self.slice_system, start, c_star, [float(c) for c in values])
+        system, c_star, start = self._generic_section(self.sweep)
+        moved = self._sweep(system, start, c_star, [float(c) for c in values])
         return [_real_points(self._full(c, Y), self.lo, self.hi) for c, Y in zip(values, moved)]
 
     def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
@@ -237,12 +264,14 @@ class CurveTracer:
                 c_from.append(at)
                 c_to.append(c)
 
-        for c, points in zip(values, self.slices(values)):
+        inner = {j: np.linspace(self.lo[j], self.hi[j], n_seeds + 2)[1:-1] for j in seeds}
+        at_slices, *at_seeds = self.together(lambda: self.slices(values),
+                                              *[lambda j=j: self.sections(j, inner[j]) for j in seeds])
+        for c, points in zip(values, at_slices):
             for p in points:
                 towards_neighbours(p, c)
-        for j in seeds:
-            inner = np.linspace(self.lo[j], self.hi[j], n_seeds + 2)[1:-1]
-            for points in self.sections(j, inner):
+        for sections in at_seeds:
+            for points in sections:
                 for p in points:
                     towards_neighbours(p, p[s])
         if not starts:
@@ -352,10 +381,11 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
     def work(ex):
         tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices)
         if critical == "solve":
-            found = tracer.critical_points()
+            critical_points = tracer.critical_points
         else:
-            found = tracer.sampled_critical_points(int(samples), tracer.seed_variables())
-        boundary = tracer.box_points()
+            def critical_points():
+                return tracer.sampled_critical_points(int(samples), tracer.seed_variables())
+        found, boundary = tracer.together(critical_points, tracer.box_points)
         breaks = np.concatenate([found[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))
         breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]

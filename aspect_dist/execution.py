@@ -210,6 +210,8 @@ def run_on(work: Callable[[Executor], object], executor: Executor | None = None,
     reaches every process of the run.
     """
     if executor is not None:
+        if not (hasattr(executor, "gather") and hasattr(executor, "is_root")):
+            raise InvalidInputError(f"executor: expected an executor (aspect_dist.executor(...)), got {executor!r}")
         if (backend, workers, scheduler) != ("serial", None, None):
             raise InvalidInputError("executor: give either executor= or backend=/workers=/scheduler=, not both")
         return work(executor) if executor.is_root else None

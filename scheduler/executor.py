@@ -25,6 +25,7 @@ CHUNKS_PER_WORKER = 2     # tasks per worker: load balance against the tracker's
 CHECKPOINT_CHUNKS = 8     # tasks at least when a checkpoint is written: a kill loses at most this fraction
 MAX_ATTEMPTS = 3          # a task that fails this many times fails the run
 INLINE_PLAN_BYTES = 1 << 20   # plans up to this size travel with every task
+FIRST_WAVE = 2                # tasks per worker that carry a larger plan the workers have not seen
 
 
 def partition(indices: np.ndarray, n_workers: int, max_items: int | None = None,
@@ -61,13 +62,14 @@ class ScheduledExecutor(Executor):
 
     Attributes:
         batches, tasks: how many batches and tasks ran.
+        plans_resent: tasks sent again with their plan, their worker having missed it.
         task_seconds: the seconds spent inside the tasks, summed over the workers.
     """
 
     def __init__(self, backend):
         self.backend = backend
         self.name = backend.name
-        self.batches = self.tasks = 0
+        self.batches = self.tasks = self.plans_resent = 0
         self.task_seconds = 0.0
         self._started = False
         self._sent: set[str] = set()          # plans already sent to the workers
@@ -149,7 +151,7 @@ class ScheduledExecutor(Executor):
         # a small plan rides with every task (cheaper than a worker's round trip to ask for it);
         # a large one with the first wave of a new plan, and again to a worker that misses it
         inline = len(batch.plan_bytes) <= INLINE_PLAN_BYTES
-        pending = {i: (p, batch.plan_bytes if inline or (first and i < 2 * self.n_workers) else None)
+        pending = {i: (p, batch.plan_bytes if inline or (first and i < FIRST_WAVE * self.n_workers) else None)
                    for i, p in payloads.items()}
         failures = dict.fromkeys(payloads, 0)
         while pending:
@@ -157,6 +159,8 @@ class ScheduledExecutor(Executor):
             for task_id, outcome in self.backend.submit(pending):
                 if isinstance(outcome, PlanMissing):
                     retry[task_id] = (payloads[task_id], batch.plan_bytes)
+                    with self._lock:
+                        self.plans_resent += 1
                 elif isinstance(outcome, BaseException):
                     failures[task_id] += 1
                     if failures[task_id] >= MAX_ATTEMPTS:

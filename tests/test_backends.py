@@ -78,3 +78,23 @@ def test_library_call_reports_the_run(capsys):
     assert r.n_nonsingular == 21
     assert r.stats["backend"] == "processes" and r.stats["workers"] == 2
     assert r.stats["paths_tracked"] == 27 and r.stats["paths_resumed"] == 0
+
+
+def test_a_plan_too_large_to_travel_with_every_task_reaches_every_worker(monkeypatch):
+    import scheduler.executor as scheduled
+
+    monkeypatch.setattr(scheduled, "INLINE_PLAN_BYTES", 0)     # every plan is "large"
+    monkeypatch.setattr(scheduled, "FIRST_WAVE", 0)            # and no task carries it at first
+    expected = ad.solve(ad.example_system("cyclic5")).to_json()
+    with ad.executor("processes", workers=2) as ex:
+        assert ad.solve(ad.example_system("cyclic5"), executor=ex).to_json() == expected
+        again = ad.solve(ad.example_system("cyclic5"), executor=ex)    # the workers hold it now
+    assert ex.plans_resent >= 1 and again.to_json() == expected
+
+
+def test_an_executor_that_is_not_one_is_refused():
+    with pytest.raises(ad.InvalidInputError, match="executor: expected an executor"):
+        ad.solve(["x^2 - 1"], executor="processes")
+    with pytest.raises(ad.InvalidInputError, match="not both"):
+        with ad.executor("serial") as ex:
+            ad.solve(["x^2 - 1"], executor=ex, backend="processes")
