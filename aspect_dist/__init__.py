@@ -30,7 +30,6 @@ from .visual_events import VisualEvent, visual_events
 from .examples import example_surface, surface_names
 from .aspects import Aspect, aspect_at, aspects_at
 from .graph import AspectGraph, Region, aspect_graph
-from . import tasks
 
 __version__ = "0.1.0"
 

@@ -17,14 +17,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
-ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-
+from measured import launch
 
 def measure(backend: str, workers: int, name: str) -> dict | None:
     """Run in the measured process: warm up, open the executor, solve, close it; the run's
@@ -50,20 +44,8 @@ def measure(backend: str, workers: int, name: str) -> dict | None:
 
 def best(backend: str, workers: int, name: str, repeat: int) -> dict:
     """The fastest of ``repeat`` runs (this machine's timings vary by tens of percent)."""
-    runs = [launch(backend, workers, name) for _ in range(repeat)]
+    runs = [launch(__file__, [name, "--measure", backend, str(workers)], backend, workers) for _ in range(repeat)]
     return min(runs, key=lambda st: st["run_seconds"])
-
-
-def launch(backend: str, workers: int, name: str) -> dict:
-    here = Path(__file__).resolve()
-    cmd = [sys.executable, str(here), name, "--measure", backend, str(workers)]
-    if backend == "mpi":
-        mpiexec = Path(sys.executable).parent / "mpiexec"
-        cmd = [str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec"), "-n", str(workers + 1)] + cmd
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **ONE_THREAD))
-    if proc.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} failed:\n{proc.stderr}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:

@@ -18,16 +18,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import shutil
-import subprocess
-import sys
 import time
 from dataclasses import replace
-from pathlib import Path
 
-ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-
+from measured import launch
 
 def measure(backend: str, workers: int, n_tasks: int) -> dict | None:
     import numpy as np
@@ -60,17 +54,6 @@ def measure(backend: str, workers: int, n_tasks: int) -> dict | None:
             "per_task_ms": 1e3 * per_task, "per_batch_ms": 1e3 * per_batch}
 
 
-def launch(backend: str, workers: int, n_tasks: int) -> dict:
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--measure", backend, str(workers), "--tasks", str(n_tasks)]
-    if backend == "mpi":
-        mpiexec = Path(sys.executable).parent / "mpiexec"
-        cmd = [str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec"), "-n", str(workers + 1)] + cmd
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, **ONE_THREAD))
-    if proc.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} failed:\n{proc.stderr}")
-    return json.loads(proc.stdout.strip().splitlines()[-1])
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--backends", default="serial,processes,dask,mpi")
@@ -86,7 +69,7 @@ def main() -> None:
     print(f"{'backend':10} {'workers':>7} {'open s':>7} {'per task ms':>11} {'per batch ms':>12}")
     for backend in args.backends.split(","):
         for w in ([1] if backend == "serial" else map(int, args.workers.split(","))):
-            st = launch(backend, w, args.tasks)
+            st = launch(__file__, ["--measure", backend, str(w), "--tasks", str(args.tasks)], backend, w)
             print(f"{backend:10} {st['workers']:7d} {st['open_seconds']:7.2f} {st['per_task_ms']:11.2f} "
                   f"{st['per_batch_ms']:12.2f}", flush=True)
 

@@ -85,10 +85,11 @@ def test_a_plan_too_large_to_travel_with_every_task_reaches_every_worker(monkeyp
 
     monkeypatch.setattr(scheduled, "INLINE_PLAN_BYTES", 0)     # every plan is "large"
     monkeypatch.setattr(scheduled, "FIRST_WAVE", 0)            # and no task carries it at first
-    expected = ad.solve(ad.example_system("cyclic5")).to_json()
+    seed = 9173                  # a plan no process has built (forked workers inherit the parent's)
+    expected = ad.solve(ad.example_system("cyclic5"), seed=seed).to_json()
     with ad.executor("processes", workers=2) as ex:
-        assert ad.solve(ad.example_system("cyclic5"), executor=ex).to_json() == expected
-        again = ad.solve(ad.example_system("cyclic5"), executor=ex)    # the workers hold it now
+        assert ad.solve(ad.example_system("cyclic5"), executor=ex, seed=seed).to_json() == expected
+        again = ad.solve(ad.example_system("cyclic5"), executor=ex, seed=seed)    # the workers hold it now
     assert ex.plans_resent >= 1 and again.to_json() == expected
 
 
