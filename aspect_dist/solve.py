@@ -362,16 +362,19 @@ def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=N
     groups = [found[k * len(paths):(k + 1) * len(paths)] for k in range(K)]
     suspects = [(k, p) for k, g in enumerate(groups) for p in suspect_paths(g)]
     redone = [[] for _ in range(K)]
+    seconds = batch.stats.get("seconds", 0.0)
     if suspects:
         again = {"paths": np.array([p for _, p in suspects], dtype=np.int64)}
         if targets is not None:
             again["targets"] = items["targets"][[k * len(paths) for k, _ in suspects]]
-        for (k, _), r in zip(suspects, path_results(ex.gather(Batch(TRACK, plan, again, {"preset": "conservative"})))):
+        retrack = Batch(TRACK, plan, again, {"preset": "conservative"})
+        for (k, _), r in zip(suspects, path_results(ex.gather(retrack))):
             redone[k].append(r)
+        seconds += retrack.stats.get("seconds", 0.0)
     stats = {"backend": ex.name, "workers": ex.n_workers, "rank": ex.rank,
              "paths_tracked": batch.n_items - batch.stats.get("resumed", 0),
              "paths_resumed": batch.stats.get("resumed", 0), "paths_retracked": len(suspects),
-             "tracking_seconds": batch.stats.get("seconds", 0.0)}
+             "tracking_seconds": seconds}
     return [settle(g, r) for g, r in zip(groups, redone)], stats
 
 
