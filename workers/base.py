@@ -46,12 +46,16 @@ class Backend(ABC):
         return value
 
 
-def one_blas_thread() -> None:
-    """Limit this worker process to one BLAS thread: a machine's cores are shared out as
-    workers, and a second BLAS thread per worker only competes with the other workers."""
+def prepare_worker() -> None:
+    """Make this process a worker: one BLAS thread (a machine's cores are shared out as
+    workers, and a second BLAS thread per worker only competes with the others), and the
+    compiled kernels loaded before the first task."""
     from threadpoolctl import threadpool_limits
 
+    from aspect_dist.tasks import warm_up
+
     threadpool_limits(1)
+    warm_up()
 
 
 def completed(futures: dict, as_completed) -> Iterator[tuple[int, bytes | BaseException]]:

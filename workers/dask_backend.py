@@ -11,7 +11,7 @@ import logging
 import time
 
 from aspect_dist.errors import InvalidInputError, SolveError
-from aspect_dist.tasks import run_task
+from aspect_dist.tasks import run_task, warm_up
 
 from .base import Backend
 
@@ -62,6 +62,7 @@ class DaskBackend(Backend):
         if self.address is None:
             self._cluster = local_cluster(self.n_workers)
             self._client = Client(self._cluster, set_as_default=False)
+            self._warm_up()
             return
         try:
             self._client = Client(self.address, timeout=CONNECT_TIMEOUT, set_as_default=False)
@@ -72,6 +73,15 @@ class DaskBackend(Backend):
             self.close()
             raise InvalidInputError(f"scheduler: {self.address!r} has no workers")
         self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Load the kernels on the workers there now (a worker that joins later, or one whose
+        warm-up fails, loads them with its first task)."""
+        try:
+            self._client.run(warm_up)
+        except Exception:                 # nothing is lost: only time
+            pass
 
     def _where(self) -> str:
         return f"the connection to {self.address}" if self.address else "the local cluster"

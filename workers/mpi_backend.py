@@ -13,7 +13,7 @@ from concurrent.futures import as_completed
 from aspect_dist.errors import InvalidInputError
 from aspect_dist.tasks import run_task
 
-from .base import Backend, completed, one_blas_thread
+from .base import Backend, completed, prepare_worker
 
 
 class MPIBackend(Backend):
@@ -39,7 +39,7 @@ class MPIBackend(Backend):
             raise InvalidInputError(f"workers: mpiexec started {self.n_workers} worker ranks, "
                                     f"not {self._requested}")
         if self.rank != 0:
-            one_blas_thread()
+            prepare_worker()
         self.pools += 1
         self._context = MPICommExecutor(comm, root=0)
         self._executor = self._context.__enter__()    # worker ranks serve tasks inside, then return

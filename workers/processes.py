@@ -9,7 +9,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from aspect_dist.tasks import run_task
 
-from .base import Backend, completed, one_blas_thread
+from .base import Backend, completed, prepare_worker
 
 
 class ProcessBackend(Backend):
@@ -31,7 +31,7 @@ class ProcessBackend(Backend):
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
         self.pools += 1
-        return ProcessPoolExecutor(self.n_workers, mp_context=context, initializer=one_blas_thread)
+        return ProcessPoolExecutor(self.n_workers, mp_context=context, initializer=prepare_worker)
 
     def start(self) -> None:
         self._pool = self._fresh_pool()
