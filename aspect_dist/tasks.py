@@ -24,7 +24,7 @@ from .aspects import ASPECT
 from .execution import pack_columns
 from .marching import MARCH
 from .plain import unpack_array
-from .solve import TRACK, track_paths
+from .solve import TRACK, make_plan, track_paths
 
 TASK_KINDS = {kind.name: kind for kind in (TRACK, MARCH, ASPECT)}
 MAX_PLANS = 16      # plans kept per worker; the least recently used is dropped first
@@ -71,7 +71,5 @@ def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
 def warm_up() -> None:
     """Load the compiled kernels in this process (a fresh worker would otherwise pay for it,
     about half a second, inside its first task): one path of ``x^2 - 1`` tracked here."""
-    from .solve import make_plan
-
     _, plan = make_plan(["x^2 - 1"])
     track_paths(plan, [0])
