@@ -381,10 +381,9 @@ class AspectPlan:
     surface: dict
     opaque: bool
     seed: int = 0
-    kind: str = "aspects"
 
     def to_dict(self) -> dict:
-        return {"kind": self.kind, "surface": self.surface, "opaque": self.opaque, "seed": self.seed}
+        return {"surface": self.surface, "opaque": self.opaque, "seed": self.seed}
 
     @classmethod
     def from_dict(cls, d: dict) -> "AspectPlan":

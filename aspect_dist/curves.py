@@ -99,10 +99,6 @@ class CurveTracer:
         self._count = threading.Lock()
         self._critical_compiled = None
 
-    def _full(self, c: float, Y: np.ndarray) -> np.ndarray:
-        """Points ``(c, Y)`` with the sweep coordinate put back in its place."""
-        return np.insert(Y, self.sweep, c, axis=1)
-
     def critical_system(self) -> tuple[PolynomialSystem, list[str]]:
         """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``."""
         n = self.system.n_equations
@@ -213,6 +209,11 @@ class CurveTracer:
             return [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
                                                               variables=self.system.variables),
                                              **self._start()).solutions(), self.lo, self.hi) for c in values]
+        return self._moved_section(j, values)
+
+    def _moved_section(self, j: int, values) -> list[np.ndarray]:
+        """Real points of ``Γ ∩ {X_j = c}`` in the box for each value, from the generic section
+        of ``X_j`` moved to each (one sweep)."""
         system, c_star, start = self._generic_section(j)
         moved = self._sweep(system, start, c_star, [float(c) for c in values])
         return [_real_points(np.insert(Y, j, c, axis=1), self.lo, self.hi) for c, Y in zip(values, moved)]
@@ -226,9 +227,7 @@ class CurveTracer:
 
     def slices(self, values: np.ndarray) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
-        system, c_star, start = self._generic_section(self.sweep)
-        moved = self._sweep(system, start, c_star, [float(c) for c in values])
-        return [_real_points(self._full(c, Y), self.lo, self.hi) for c, Y in zip(values, moved)]
+        return self._moved_section(self.sweep, values)
 
     def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
         """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``, each
