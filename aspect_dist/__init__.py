@@ -21,15 +21,29 @@ from .endgame import EndgameOptions
 from .path_result import PathResult, ReturnCode
 from .result import Solution, SolveResult
 from .solve import solve
+from .mixed_cells import mixed_volume
 from .examples import example_names, example_system
-from .curve_graph import CurveArc, CurveGraph, CurveNode
-from .curves import trace_curve
-from .surfaces import ImplicitSurface, SingularSurfaceError, UnboundedSurfaceError
-from .parametric import ParametricSurface
-from .visual_events import VisualEvent, visual_events
-from .examples import example_surface, surface_names
-from .aspects import Aspect, aspect_at, aspects_at
-from .graph import AspectGraph, Region, aspect_graph
+from .visual_events import VisualEvent, visual_events     # eager: the function shares its module's name
+
+# The geometry (curve tracing, surfaces, events, aspects, graphs) is imported on first use, so
+# that a solve does not pay for what it does not run (networkx, scipy.spatial).
+_LAZY = {
+    "CurveArc": "curve_graph", "CurveGraph": "curve_graph", "CurveNode": "curve_graph",
+    "trace_curve": "curves", "ImplicitSurface": "surfaces", "SingularSurfaceError": "surfaces",
+    "UnboundedSurfaceError": "surfaces", "ParametricSurface": "parametric", "example_surface": "examples", "surface_names": "examples",
+    "Aspect": "aspects", "aspect_at": "aspects", "aspects_at": "aspects", "AspectGraph": "graph",
+    "Region": "graph", "aspect_graph": "graph",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        from importlib import import_module
+
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __version__ = "0.1.0"
 
@@ -39,7 +53,7 @@ __all__ = [
     "PolynomialSystem", "CompiledSystem", "parse_phc", "read_phc", "write_phc",
     "TotalDegreeStart", "MultiHomogeneousStart", "Homotopy", "straight_line", "parameter_homotopy",
     "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",
-    "solve", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
+    "solve", "mixed_volume", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
     "ImplicitSurface", "ParametricSurface", "SingularSurfaceError", "UnboundedSurfaceError", "VisualEvent",
     "visual_events", "example_surface", "surface_names", "Aspect", "aspect_at", "aspects_at", "AspectGraph",
     "Region", "aspect_graph",

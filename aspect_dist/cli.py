@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--scheduler", metavar="ADDR", default=None,
                        help="address of a running dask scheduler (tcp://HOST:PORT)")
     solve.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
-    solve.add_argument("--start-system", choices=("total_degree", "multihomogeneous"), default="total_degree")
+    solve.add_argument("--start-system", choices=("total_degree", "multihomogeneous", "polyhedral", "auto"), default="auto")
     solve.add_argument("--max-paths", type=_positive_int, default=None,
                        help="refuse a start system with more paths (default 10,000,000)")
     solve.add_argument("--groups", metavar="GROUPS", default=None,
@@ -193,7 +193,7 @@ def _on_executor(args, work) -> int:
 
 
 def _solve(args) -> int:
-    from .solve import MAX_PATHS, make_plan, solve
+    from .solve import MAX_PATHS, make_plan, solve_plan
 
     groups = None
     if args.groups is not None:
@@ -201,11 +201,11 @@ def _solve(args) -> int:
     system = _load_system(args.file)
     started = time.perf_counter()
     max_paths = MAX_PATHS if args.max_paths is None else args.max_paths
-    make_plan(system, seed=args.seed, start_system=args.start_system, variable_groups=groups,
-              max_paths=max_paths)                     # bad input is refused before any executor starts
-    return _on_executor(args, lambda ex: _report_solve(args, started, solve(
-        system, executor=ex, seed=args.seed, checkpoint=args.checkpoint, start_system=args.start_system,
-        variable_groups=groups, max_paths=max_paths, progress=True)))
+    # bad input is refused, and the roots counted, before any executor starts
+    system, plan = make_plan(system, seed=args.seed, start_system=args.start_system, variable_groups=groups,
+                             max_paths=max_paths)
+    return _on_executor(args, lambda ex: _report_solve(args, started, solve_plan(
+        system, plan, executor=ex, checkpoint=args.checkpoint, progress=True)))
 
 
 def _report_solve(args, started: float, result) -> int:
@@ -213,7 +213,9 @@ def _report_solve(args, started: float, result) -> int:
     if not _emit_json(args.json, result.to_json()):
         s, st = result.summary(), result.stats
         resumed = f", {st['paths_resumed']} resumed from the checkpoint" if st.get("paths_resumed") else ""
-        print(f"{args.file}: {s['paths']} paths in {elapsed:.2f} s on {st['backend']} "
+        counting = f", {st['mixed_cell_seconds']:.2f} s of them for mixed cells" if "mixed_cell_seconds" in st else ""
+        print(f"{args.file}: {s['paths']} paths ({result.start_system.replace('_', '-')} start) in {elapsed:.2f} s"
+              f"{counting}, {st['tracking_seconds']:.2f} s tracking, on {st['backend']} "
               f"({st['workers']} worker{'s' if st['workers'] > 1 else ''}{resumed}) — {s['nonsingular']} "
               f"nonsingular, {s['singular']} singular, {s['real']} real solutions; {s['at_infinity']} paths "
               f"at infinity, {s['failed']} failed")

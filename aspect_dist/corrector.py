@@ -24,6 +24,7 @@ def newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M,
     (an estimate of the predictor's error) and ``vnew[l]`` the tangent from its last Jacobian.
     """
     N = xp.shape[1]
+    rates = kernel[11]
     correcting = ok.copy()
     correcting[L:] = False
     previous = np.full(L, np.inf)
@@ -37,7 +38,7 @@ def newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M,
         for l in range(L):
             if not correcting[l]:
                 continue
-            if not lane_newton_tangent(ws, l, xp[l], dq, A, M, R):
+            if not lane_newton_tangent(ws, l, xp[l], rates, A, M, R):
                 correcting[l] = False
                 continue
             size = 0.0

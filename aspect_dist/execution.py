@@ -2,7 +2,7 @@
 
 Every expensive step of the algorithm — the paths of a solve, the branches of a curve to march,
 the views whose aspects are wanted — is a :class:`Batch`: one plan (plain data any process can
-rebuild), a task kind (:data:`aspect_dist.tasks.TASK_KINDS`) and *items*, rows of arrays that
+rebuild), a task kind (:func:`aspect_dist.tasks.task_kind`) and *items*, rows of arrays that
 are independent of each other.  An :class:`Executor` runs a batch and hands back one result row
 per item; how the items are cut into tasks, where the tasks run, how failures are retried and
 what is checkpointed is the executor's business, never the algorithm's.
@@ -37,7 +37,7 @@ class TaskKind:
     """One kind of task: its plan type and what a task of it computes.
 
     Attributes:
-        name: the kind's key in :data:`aspect_dist.tasks.TASK_KINDS`.
+        name: the kind's name for :func:`aspect_dist.tasks.task_kind`.
         plan_type: a class with ``from_dict`` (a worker rebuilds the plan from plain data).
         run: ``run(plan, items, options) -> result columns``, one row per item; a row's value
             depends on that item alone, never on the items run beside it.

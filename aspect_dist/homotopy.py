@@ -140,39 +140,52 @@ def _add_start_products(xs, ts, L, N, forms, counts, gamma, ws):
 def evaluate_lanes(xs, ts, L, N, q0, dq, kernel, ws, Yr, Yi):
     """Evaluate the homotopy and its Jacobian at the lanes' points ``xs[l] (N,)`` and ``t = ts[l]``.
 
-    ``kernel`` holds the term arrays of ``P`` (its parameter columns get ``q0 + t dq``), then the
-    product-form start system, if any (:func:`_add_start_products`).  Results stay in ``ws``.
+    ``kernel`` holds the term arrays of ``P``, then the product-form start system, if any
+    (:func:`_add_start_products`), then the parameters' powers and the buffer of their rates.
+    The parameter columns get ``q0 + t dq`` or, with powers, ``t^{powers}`` (real ``t ∈ [0, 1]``:
+    the polyhedral homotopy); ``rates[p, l]`` receives ``dq_p/dt``.  Results stay in ``ws``.
     """
-    eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, start_forms, start_counts, start_gamma = kernel
+    (eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, start_forms, start_counts, start_gamma,
+     powers, rates) = kernel
     P = q0.size
     for l in range(L):
         for j in range(N):
             Yr[j, l] = xs[l, j].real
             Yi[j, l] = xs[l, j].imag
+        if powers.size:
+            t = max(ts[l].real, 0.0)
+            for p in range(P):
+                e = powers[p]
+                q = t ** e
+                Yr[N + p, l] = q
+                Yi[N + p, l] = 0.0
+                rates[p, l] = e * t ** (e - 1.0) if t > 0.0 or e == 1.0 else 0.0
+            continue
         for p in range(P):
             q = q0[p] + ts[l] * dq[p]
             Yr[N + p, l] = q.real
             Yi[N + p, l] = q.imag
+            rates[p, l] = dq[p]
     evaluate_block(Yr, Yi, L, eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, ws)
     if start_forms.shape[1]:
         _add_start_products(xs, ts, L, N, start_forms, start_counts, start_gamma, ws)
 
 
 @numba.njit(cache=True, nogil=True)
-def lane_newton_tangent(ws, l, x, dq, A, M, R):
+def lane_newton_tangent(ws, l, x, rates, A, M, R):
     """After :func:`evaluate_lanes`: solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` for lane ``l``.
 
-    ``x (N,)`` is the lane's point (for the patch rows).  On return ``R[:, 0]`` is the Newton
+    ``x (N,)`` is the lane's point (for the patch rows), ``rates`` the parameters' ``dq/dt``.  On return ``R[:, 0]`` is the Newton
     update and ``R[:, 1]`` the tangent; the result is False where ``H_X`` is singular.
     """
     Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
     N = x.size
     n = Fr.shape[0]
-    P = dq.size
+    P = rates.shape[0]
     for i in range(n):
         ht = 0.0j
         for p in range(P):
-            ht += complex(Jr[i, N + p, l], Ji[i, N + p, l]) * dq[p]
+            ht += complex(Jr[i, N + p, l], Ji[i, N + p, l]) * rates[p, l]
         for j in range(N):
             M[i, j] = complex(Jr[i, j, l], Ji[i, j, l])
         R[i, 0] = -complex(Fr[i, l], Fi[i, l])
@@ -199,10 +212,12 @@ class Homotopy:
         rng: draws the random patches.
         start_forms, start_counts, gamma: ``G_i = ∏_{k < counts[i]} forms[i, k] · X`` (then the
             only parameter must be ``t`` itself: ``q0 = 0``, ``dq = 1``).
+        powers: real exponents ``e_p``: the parameters are ``t^{e_p}`` instead of the line
+            (the polyhedral homotopy; ``q0``, ``dq`` then only give the number of parameters).
     """
 
     def __init__(self, system: CompiledSystem, n: int, groups, q0, dq, rng: np.random.Generator,
-                 start_forms=None, start_counts=None, gamma: complex = 1.0):
+                 start_forms=None, start_counts=None, gamma: complex = 1.0, powers=None):
         self.system = system
         self.n = n
         self.groups = [list(g) for g in groups]
@@ -217,13 +232,24 @@ class Homotopy:
         self.start_counts = (np.zeros(m, np.int64) if start_counts is None
                              else np.asarray(start_counts, dtype=np.int64))
         self.gamma = np.array([gamma], dtype=np.complex128)
+        self.powers = np.zeros(0) if powers is None else np.asarray(powers, dtype=np.float64)
 
     @property
     def kernel_arguments(self) -> tuple:
-        """``(q0, dq, A)``, the product-form start and the system's arrays, as the compiled
-        tracker takes them."""
-        return ((self.q0, self.dq, self.patches.A, self.start_forms, self.start_counts, self.gamma)
+        """``(q0, dq, A)``, the product-form start, the powers and the system's arrays, as the
+        compiled tracker takes them."""
+        return ((self.q0, self.dq, self.patches.A, self.start_forms, self.start_counts, self.gamma, self.powers)
                 + self.system.kernel_arrays)
+
+    def parameters(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """The parameters ``q(t) (B, P)`` and their rates ``dq/dt``."""
+        t = np.asarray(t, dtype=np.complex128)[:, None]
+        if self.powers.size:
+            r = np.maximum(t.real, 0.0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rate = np.where((r > 0) | (self.powers == 1.0), self.powers * r ** (self.powers - 1.0), 0.0)
+            return (r ** self.powers).astype(np.complex128), rate.astype(np.complex128)
+        return self.q0[None, :] + t * self.dq[None, :], np.broadcast_to(self.dq, (t.shape[0], self.dq.size))
 
     def _start_part(self, X: np.ndarray):
         """``G (B, n)`` and ``G_X (B, n, N)`` of the product-form start (zeros without one)."""
@@ -242,8 +268,7 @@ class Homotopy:
 
     def _with_parameters(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The system's columns at ``(X, t)``: the coordinates, then ``q0 + t dq``."""
-        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
-        return np.concatenate([X, q], axis=1)
+        return np.concatenate([X, self.parameters(t)[0]], axis=1)
 
     @cached_property
     def _absolute(self) -> CompiledSystem:
@@ -272,7 +297,7 @@ class Homotopy:
         s = self.gamma[0] * (1 - t)
         F = F + s[:, None] * G
         FX = J[:, :, :N] + s[:, None, None] * GX
-        Ft = np.einsum("bip,p->bi", J[:, :, N:], self.dq) - self.gamma[0] * G
+        Ft = np.einsum("bip,bp->bi", J[:, :, N:], self.parameters(t)[1]) - self.gamma[0] * G
         k = len(self.groups)
         H = np.concatenate([F, self.patches.residual(X)], axis=1)
         HX = np.concatenate([FX, np.broadcast_to(self.patches.A, (B, k, N))], axis=1)

@@ -43,6 +43,7 @@ def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi,
     singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the homotopy's arrays.
     """
     N = xs.shape[1]
+    rates = kernel[11]
     for l in range(L):
         ok[l] = True
         dt = segment_dt(kind, SP[lane_path[l]], taus[l])
@@ -57,7 +58,7 @@ def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi,
         evaluate_lanes(Ys, ts, L, N, q0, dq, kernel, ws, Yr, Yi)
         for l in range(L):
             if ok[l]:
-                if lane_newton_tangent(ws, l, Ys[l], dq, A, M, R):
+                if lane_newton_tangent(ws, l, Ys[l], rates, A, M, R):
                     dt = segment_dt(kind, SP[lane_path[l]], taus[l] + c * hh[l])
                     for j in range(N):
                         K[s + 1, l, j] = R[j, 1] * dt

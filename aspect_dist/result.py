@@ -110,10 +110,14 @@ class SolveResult:
     """
 
     def __init__(self, variables: Sequence[str], path_results: Sequence[PathResult], seed: int,
-                 start_system: str):
+                 start_system: str, root_counts: dict | None = None):
         self.variables = list(variables)
         self.seed = seed
         self.start_system = start_system
+        # the root counts computed to choose the start: total_degree, multihomogeneous,
+        # mixed_volume, stable_mixed_volume (those computed)
+        self.root_counts = None if root_counts is None else {
+            k: int(v) for k, v in root_counts.items() if k != "mixed_cell_seconds"}
         self.path_results = sorted(path_results, key=lambda r: r.path_number)
         self.distinct, _ = merge(self.path_results)
         self.stats: dict = {}   # how the run went (backend, workers, timings); not part of the JSON
@@ -170,7 +174,8 @@ class SolveResult:
         """The JSON document of ``aspect-dist solve --json`` (see the contract in the design)."""
         return {"variables": self.variables, "summary": self.summary(),
                 "solutions": [s.to_dict() for s in self.distinct],
-                "seed": self.seed, "start_system": self.start_system}
+                "seed": self.seed, "start_system": self.start_system,
+                **({} if self.root_counts is None else {"root_counts": self.root_counts})}
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1, allow_nan=False)

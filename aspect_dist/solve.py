@@ -23,13 +23,15 @@ from .homotopy import parameter_homotopy, straight_line
 from .path_result import PathResult, ReturnCode, path_columns, path_results
 from .plain import pack_array, unpack_array
 from .phc import as_system
+from .polyhedral import PolyhedralStart
 from .polynomial import PolynomialSystem
 from .refine import classify
 from .result import SolveResult, merge
+from .root_counts import choose, partition_count, root_counts
 from .start_systems import MultiHomogeneousStart, TotalDegreeStart, bezout_number
 from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
 
-START_SYSTEMS = ("total_degree", "multihomogeneous")
+START_SYSTEMS = ("total_degree", "multihomogeneous", "polyhedral", "auto")
 MAX_PATHS = 10_000_000      # start paths a solve may have unless told otherwise
 
 
@@ -40,10 +42,13 @@ class SolvePlan:
     Attributes:
         system: the affine target, compiled; parameters (if any) already fixed, except for a
             parameter homotopy, where they are the last columns.
-        groups: the variable groups (one group for a total-degree start).
-        start_system: ``"total_degree"``, ``"multihomogeneous"`` or ``"parameter"``.
+        groups: the variable groups (one group for a total-degree or polyhedral start).
+        start_system: ``"total_degree"``, ``"multihomogeneous"``, ``"polyhedral"`` or ``"parameter"``.
         seed: seeds γ, the patches and the random linear forms.
         start_solutions, start_parameters, target_parameters: for a parameter homotopy.
+        polyhedral: the polyhedral start (:func:`.polyhedral.polyhedral_data`): supports,
+            generic coefficients, lifting and mixed cells.
+        root_counts: the counts computed when the start was chosen (reported, not used).
     """
 
     system: CompiledSystem
@@ -55,6 +60,8 @@ class SolvePlan:
     start_solutions: np.ndarray | None = None
     start_parameters: np.ndarray | None = None
     target_parameters: np.ndarray | None = None
+    polyhedral: dict | None = None
+    root_counts: dict | None = None
 
     def __post_init__(self):
         self._built = None
@@ -75,6 +82,8 @@ class SolvePlan:
             else:
                 if self.start_system == "total_degree":
                     start = TotalDegreeStart(self.system.degrees())
+                elif self.start_system == "polyhedral":
+                    start = PolyhedralStart(self.polyhedral, self.seed)
                 else:
                     start = MultiHomogeneousStart(self.groups, self._multidegrees(), rng)
                 gamma = np.exp(2j * np.pi * rng.random())
@@ -91,6 +100,8 @@ class SolvePlan:
             return len(self.start_solutions)
         if self.start_system == "total_degree":
             return int(np.prod(self.system.degrees(), dtype=object))
+        if self.start_system == "polyhedral":
+            return int(self.polyhedral["counts"]["paths"])
         return bezout_number(self._multidegrees(), [len(g) for g in self.groups])
 
     @property
@@ -99,12 +110,15 @@ class SolvePlan:
             return len(self.start_solutions)
         return self.build()[1].n_paths
 
-    def start_points(self, path_numbers: np.ndarray) -> np.ndarray:
-        """Start solutions of the given paths on the patches, ``(len, n + k)``."""
+    def start_points(self, path_numbers: np.ndarray, options: TrackerOptions | None = None) -> np.ndarray:
+        """Start solutions of the given paths on the patches, ``(len, n + k)`` (a polyhedral
+        start tracks them from its cells, with ``options``)."""
         homotopy, start = self.build()
         if self.start_system == "parameter":
             x = self.start_solutions[path_numbers]
             X = np.concatenate([x, np.ones((len(x), len(self.groups)), dtype=np.complex128)], axis=1)
+        elif self.start_system == "polyhedral":
+            X = start.solutions(path_numbers, options or self.tracker)
         else:
             X = start.solutions(path_numbers)
         return homotopy.patches.project(X)
@@ -119,7 +133,7 @@ class SolvePlan:
                 "tracker": asdict(self.tracker), "endgame": asdict(self.endgame),
                 "start_solutions": optional(self.start_solutions),
                 "start_parameters": optional(self.start_parameters),
-                "target_parameters": optional(self.target_parameters)}
+                "target_parameters": optional(self.target_parameters), "polyhedral": self.polyhedral}
 
     @classmethod
     def from_dict(cls, d: dict) -> "SolvePlan":
@@ -129,7 +143,7 @@ class SolvePlan:
         return cls(CompiledSystem.from_dict(d["system"]), [list(g) for g in d["groups"]], d["start_system"],
                    int(d["seed"]), TrackerOptions(**d["tracker"]), EndgameOptions(**d["endgame"]),
                    optional(d["start_solutions"]), optional(d["start_parameters"]),
-                   optional(d["target_parameters"]))
+                   optional(d["target_parameters"]), d.get("polyhedral"))
 
     def retarget(self, target_parameters) -> "SolvePlan":
         """The same parameter homotopy towards other target parameters (same γ, same patches)."""
@@ -153,7 +167,7 @@ def track_paths(plan: SolvePlan, path_numbers: Sequence[int], options: TrackerOp
     topts = options or plan.tracker
     numbers = np.asarray(path_numbers, dtype=np.int64)
     B = numbers.size
-    X0 = plan.start_points(numbers)
+    X0 = plan.start_points(numbers, topts)
     t_end = 1.0 - plan.endgame.start_radius
     main = track(homotopy, X0, LineSegment(np.zeros(B), np.full(B, t_end)), topts)
     arrived = np.flatnonzero(main.status == TrackStatus.DONE)
@@ -213,7 +227,7 @@ def track_items(plan: SolvePlan, items: dict, options: dict) -> dict:
 TRACK = TaskKind("track", SolvePlan, track_items)
 
 
-def make_plan(system, *, seed: int = 0, start_system: str = "total_degree", variable_groups=None,
+def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_groups=None,
               parameters=None, start_solutions=None, start_parameters=None, target_parameters=None,
               tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
               max_paths: int = MAX_PATHS) -> tuple[PolynomialSystem, SolvePlan]:
@@ -245,8 +259,8 @@ def make_plan(system, *, seed: int = 0, start_system: str = "total_degree", vari
             compiled = compiled.substitute(range(n, compiled.n_columns), values)
         if start_system not in START_SYSTEMS:
             raise InvalidInputError(f"start_system: expected one of {', '.join(START_SYSTEMS)}, got {start_system!r}")
-        groups = _groups(system, variable_groups) if start_system == "multihomogeneous" else [list(range(n))]
-        plan = SolvePlan(compiled, groups, start_system, int(seed))
+        plan = _start_plan(system, compiled, start_system, variable_groups, int(seed))
+        start_system = plan.start_system
         count = plan.path_count()
         if count > max_paths:
             raise InvalidInputError(f"max_paths: the {start_system.replace('_', '-')} start system has {count} "
@@ -257,6 +271,40 @@ def make_plan(system, *, seed: int = 0, start_system: str = "total_degree", vari
     if endgame_options is not None:
         plan.endgame = endgame_options
     return system, plan
+
+
+def _start_plan(system: PolynomialSystem, compiled: CompiledSystem, start_system: str, variable_groups,
+                seed: int) -> SolvePlan:
+    """The plan of a solve from scratch; ``auto`` and ``polyhedral`` count the roots first
+    (:func:`.root_counts.root_counts`), ``multihomogeneous`` without groups takes the best
+    partition found."""
+    n = system.n_variables
+    if start_system == "total_degree":
+        return SolvePlan(compiled, [list(range(n))], start_system, seed)
+    if start_system == "multihomogeneous" and variable_groups is not None:
+        return SolvePlan(compiled, _groups(system, variable_groups), start_system, seed)
+    rng = np.random.default_rng([seed, 1])
+    if start_system == "multihomogeneous":
+        counts = root_counts(compiled, rng, polyhedral=False)
+    elif start_system == "polyhedral":
+        counts = root_counts(compiled, rng)
+    else:
+        counts = root_counts(compiled, rng, bounded=True)
+        start_system = choose(counts)
+    if variable_groups is not None:
+        given = _groups(system, variable_groups)
+        count = partition_count(compiled, given)
+        if count < counts["multihomogeneous"]:
+            counts.update(multihomogeneous=count, groups=given)
+        if start_system == "auto":
+            start_system = choose(counts)
+    groups = counts["groups"] if start_system == "multihomogeneous" else [list(range(n))]
+    plan = SolvePlan(compiled, groups, start_system, seed,
+                     polyhedral=counts["polyhedral"] if start_system == "polyhedral" else None)
+    plan.root_counts = {k: counts[k] for k in ("total_degree", "multihomogeneous", "mixed_volume",
+                                               "stable_mixed_volume") if k in counts}
+    plan.root_counts["mixed_cell_seconds"] = counts["mixed_cell_seconds"]
+    return plan
 
 
 def _vector(values, size: int, name: str) -> np.ndarray:
@@ -273,8 +321,6 @@ def _vector(values, size: int, name: str) -> np.ndarray:
 
 def _groups(system: PolynomialSystem, variable_groups) -> list[list[int]]:
     names = system.variable_names
-    if variable_groups is None:
-        raise InvalidInputError("variable_groups: a multihomogeneous start needs the variable groups")
     groups = []
     for group in variable_groups:
         idx = []
@@ -292,7 +338,7 @@ def _groups(system: PolynomialSystem, variable_groups) -> list[list[int]]:
 
 def solve(system, *, executor=None, backend: str = "serial", workers: int | None = None, seed: int = 0,
           scheduler: str | None = None, checkpoint=None,
-          start_system: str = "total_degree", variable_groups=None, parameters=None,
+          start_system: str = "auto", variable_groups=None, parameters=None,
           start_solutions=None, start_parameters=None, target_parameters=None,
           tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
           max_paths: int = MAX_PATHS, progress: bool = False) -> SolveResult:
@@ -309,8 +355,12 @@ def solve(system, *, executor=None, backend: str = "serial", workers: int | None
         seed: seeds every random choice; the same seed gives the same result, bit for bit, on
             every backend and any number of workers.
         checkpoint: a file that records each finished task; a rerun resumes from it.
-        start_system: ``"total_degree"`` (Bézout number of paths) or ``"multihomogeneous"``
-            (with ``variable_groups``, a partition of the variables by name).
+        start_system: ``"total_degree"`` (Bézout number of paths), ``"multihomogeneous"``
+            (with ``variable_groups``, a partition of the variables by name, or else the best
+            partition found), ``"polyhedral"`` (one path per unit of mixed volume, or of stable
+            mixed volume where roots may have zero coordinates), or ``"auto"``: the one with
+            the fewest paths (:mod:`.root_counts`; ``variable_groups`` then joins the
+            partitions it compares).  The counts computed are in ``result.root_counts``.
         parameters: values of the system's parameters, for a total-degree or multi-homogeneous solve.
         start_solutions, start_parameters, target_parameters: a parameter homotopy that moves
             the solutions of the system at ``start_parameters`` to ``target_parameters``.
@@ -334,13 +384,24 @@ def solve(system, *, executor=None, backend: str = "serial", workers: int | None
                              start_parameters=start_parameters, target_parameters=target_parameters,
                              tracker_options=tracker_options, endgame_options=endgame_options,
                              max_paths=max_paths)
+    return solve_plan(system, plan, executor=executor, backend=backend, workers=workers, scheduler=scheduler,
+                      checkpoint=checkpoint, progress=progress)
+
+
+def solve_plan(system: PolynomialSystem, plan: SolvePlan, *, executor=None, backend: str = "serial",
+               workers: int | None = None, scheduler: str | None = None, checkpoint=None,
+               progress: bool = False) -> SolveResult:
+    """:func:`solve` with the plan :func:`make_plan` made (the command line validates the
+    arguments, and counts the roots, before it opens an executor)."""
 
     def work(ex):
         started = time.perf_counter()
         results, stats = track_all(ex, plan, np.arange(plan.n_paths), checkpoint=checkpoint,
                                    progress="paths" if progress else None)
-        result = SolveResult(system.variable_names, results[0], plan.seed, plan.start_system)
+        result = SolveResult(system.variable_names, results[0], plan.seed, plan.start_system, plan.root_counts)
         result.stats = dict(stats, wall_seconds=time.perf_counter() - started)
+        if plan.root_counts is not None:
+            result.stats["mixed_cell_seconds"] = plan.root_counts["mixed_cell_seconds"]
         return result
 
     return run_on(work, executor, backend, workers, scheduler, scheduled=checkpoint is not None or progress)

@@ -1,6 +1,6 @@
 """The table of task kinds, and the one function every worker runs.
 
-:data:`TASK_KINDS` lists what a task can do — track paths of a solve or of a sweep of parameter
+:func:`task_kind` looks up what a task can do — track paths of a solve or of a sweep of parameter
 homotopies (:data:`aspect_dist.solve.TRACK`), march curve branches
 (:data:`aspect_dist.marching.MARCH`), compute the aspects of views
 (:data:`aspect_dist.aspects.ASPECT`).  Each kind is defined next to the mathematics it runs;
@@ -20,13 +20,22 @@ import time
 
 import msgpack
 
-from .aspects import ASPECT
-from .execution import pack_columns
-from .marching import MARCH
-from .plain import unpack_array
-from .solve import TRACK, make_plan, track_paths
+from importlib import import_module
 
-TASK_KINDS = {kind.name: kind for kind in (TRACK, MARCH, ASPECT)}
+from .execution import pack_columns
+from .plain import unpack_array
+from .solve import make_plan, track_paths
+
+# kind name -> (module, attribute); a kind's module is imported when a task of it first runs
+_KINDS = {"track": ("solve", "TRACK"), "march": ("marching", "MARCH"), "aspect": ("aspects", "ASPECT")}
+
+
+def task_kind(name: str):
+    """The :class:`~aspect_dist.execution.TaskKind` called ``name``."""
+    module, attribute = _KINDS[name]
+    return getattr(import_module(f".{module}", __package__), attribute)
+
+
 MAX_PLANS = 16      # plans kept per worker; the least recently used is dropped first
 
 _PLANS: dict[str, object] = {}
@@ -45,7 +54,7 @@ def _plan(digest: str, plan_bytes: bytes | None):
         if hashlib.sha256(plan_bytes).hexdigest() != digest:
             raise ValueError(f"plan {digest[:12]}: the bytes sent do not have that digest")
         d = msgpack.unpackb(plan_bytes)
-        kind = TASK_KINDS[d["kind"]]
+        kind = task_kind(d["kind"])
         plan = kind.prepare(kind.plan_type.from_dict(d["plan"]))
         while len(_PLANS) >= MAX_PLANS:
             del _PLANS[next(iter(_PLANS))]
@@ -64,7 +73,7 @@ def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
     plan = _plan(spec["plan"], plan_bytes)
     started = time.perf_counter()
     items = {k: unpack_array(v) for k, v in spec["items"].items()}
-    columns = TASK_KINDS[spec["kind"]].run(plan, items, spec["options"])
+    columns = task_kind(spec["kind"]).run(plan, items, spec["options"])
     return msgpack.packb({"columns": pack_columns(columns), "seconds": time.perf_counter() - started})
 
 

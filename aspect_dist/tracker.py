@@ -105,14 +105,14 @@ class TrackState:
 
 @numba.njit(cache=True, nogil=True)
 def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_iterations, target,
-                  q0, dq, A, start_forms, start_counts, start_gamma, eq_starts, coefs, fac_starts, fac_vars,
+                  q0, dq, A, start_forms, start_counts, start_gamma, powers, eq_starts, coefs, fac_starts, fac_vars,
                   fac_exps, col_deg,
                   tau_out, status_out, steps_out, rejected_out):
     B, N = X.shape
     n = eq_starts.size - 1
     m = N + q0.size
     kernel = (eq_starts, coefs.real.copy(), coefs.imag.copy(), fac_starts, fac_vars, fac_exps, col_deg,
-              start_forms, start_counts, start_gamma)
+              start_forms, start_counts, start_gamma, powers, np.zeros((q0.size, LANES), dtype=np.complex128))
     ws = workspace(n, m, fac_starts, col_deg)
     Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
     M = np.empty((N, N), dtype=np.complex128)
@@ -154,7 +154,7 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
                 ts[l] = segment_t(kind, SP[lane_path[l]], 0.0)
             evaluate_lanes(xs[start:], ts[start:], L - start, N, q0, dq, kernel, ws, Yr, Yi)
             for l in range(start, L):
-                ok[l] = lane_newton_tangent(ws, l - start, xs[l], dq, A, M, R)
+                ok[l] = lane_newton_tangent(ws, l - start, xs[l], kernel[11], A, M, R)
                 for j in range(N):
                     vs[l, j] = R[j, 1]
         if L == 0:

@@ -1,8 +1,11 @@
 """aspect-dist against PHCpack (``phc -b``) on the reference systems, side by side, one core each.
 
 Each solve runs in its own process, so wall time and peak memory (max RSS) are those of a user
-running the command: ``python -m aspect_dist solve NAME --json OUT`` against
-``phc -b IN OUT``.  PHCpack is optional: without ``phc`` on the PATH its columns stay empty.
+running the command: ``python -m aspect_dist solve NAME --json OUT`` (the automatic start
+system: polyhedral where the mixed volume is the smallest count) against ``phc -b IN OUT``, and
+against the same command with the previous default, ``--start-system total_degree``.  The
+mixed-cell and tracking seconds are those the command reports.  PHCpack is optional: without
+``phc`` on the PATH its columns stay empty.
 
     python benchmarks/bench_solve.py [cyclic6 cyclic7 katsura7 katsura8] [--seed S]
 """
@@ -25,16 +28,23 @@ ONE_CORE = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THRE
             "MKL_NUM_THREADS": "1"}
 
 
-def run_timed(cmd: list[str], env=None) -> tuple[float, int, int]:
-    """Wall seconds, peak RSS in MiB and exit status of one child process."""
+def run_timed(cmd: list[str], env=None) -> tuple[float, int, str]:
+    """Wall seconds, peak RSS in MiB and output (stdout and stderr) of one child process."""
     started = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, text=True)
+    out = proc.stdout.read()
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - started
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        sys.exit(f"{' '.join(cmd)} failed: {proc.stderr.read().decode()}")
-    return wall, usage.ru_maxrss // 1024, proc.returncode
+    if os.waitstatus_to_exitcode(status) != 0:
+        sys.exit(f"{' '.join(cmd)} failed: {out}")
+    return wall, usage.ru_maxrss // 1024, out
+
+
+def reported_seconds(stdout: str) -> tuple[float, float]:
+    """The mixed-cell and tracking seconds of ``aspect-dist solve``'s summary line."""
+    cells = re.search(r"([\d.]+) s of them for mixed cells", stdout)
+    tracking = re.search(r"([\d.]+) s tracking", stdout)
+    return (float(cells.group(1)) if cells else 0.0), (float(tracking.group(1)) if tracking else 0.0)
 
 
 def phc_root_count(output: Path) -> int | None:
@@ -62,27 +72,33 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.systems:
             out = Path(tmp) / f"{name}.json"
-            wall, rss, _ = run_timed([sys.executable, "-m", "aspect_dist", "solve", name, "--seed",
-                                      str(args.seed), "--json", str(out)], env)
+            command = [sys.executable, "-m", "aspect_dist", "solve", name, "--seed", str(args.seed), "--json", str(out)]
+            wall, rss, stdout = run_timed(command, env)
             doc = json.loads(out.read_text())
             s = doc["summary"]
-            row = {"system": name, "paths": s["paths"], "roots": s["nonsingular"] + s["singular"],
-                   "real": s["real"], "failed": s["failed"], "time": wall, "rss": rss,
-                   "paths_per_s": s["paths"] / wall}
+            cells, tracking = reported_seconds(stdout)
+            row = {"system": name, "start": doc["start_system"], "paths": s["paths"],
+                   "roots": s["nonsingular"] + s["singular"], "failed": s["failed"], "cells": cells,
+                   "tracking": tracking, "time": wall, "rss": rss}
+            old = Path(tmp) / f"{name}-td.json"
+            row["td_time"], _, _ = run_timed(command[:-2] + ["--start-system", "total_degree", "--json", str(old)], env)
+            row["td_paths"] = json.loads(old.read_text())["summary"]["paths"]
             if phc:
                 src, dst = Path(tmp) / f"{name}.phc", Path(tmp) / f"{name}.out"
                 src.write_text(write_phc(example_system(name)))
-                row["phc_time"], row["phc_rss"], _ = run_timed([phc, "-b", str(src), str(dst)], env)
+                row["phc_time"], _, _ = run_timed([phc, "-b", str(src), str(dst)], env)
                 row["phc_roots"] = phc_root_count(dst)
             rows.append(row)
 
-    head = f"{'system':10} {'paths':>6} {'roots':>6} {'real':>5} {'failed':>6} {'time s':>8} {'paths/s':>8} {'MiB':>5}"
+    head = (f"{'system':10} {'start':12} {'paths':>6} {'roots':>6} {'failed':>6} {'cells s':>7} {'track s':>7} "
+            f"{'wall s':>7} {'MiB':>5} {'TD paths':>8} {'TD s':>6}")
     if phc:
         head += f" {'phc roots':>9} {'phc s':>7} {'ratio':>6}"
     print(head)
     for r in rows:
-        line = (f"{r['system']:10} {r['paths']:6d} {r['roots']:6d} {r['real']:5d} {r['failed']:6d} "
-                f"{r['time']:8.2f} {r['paths_per_s']:8.0f} {r['rss']:5d}")
+        line = (f"{r['system']:10} {r['start']:12} {r['paths']:6d} {r['roots']:6d} {r['failed']:6d} "
+                f"{r['cells']:7.2f} {r['tracking']:7.2f} {r['time']:7.2f} {r['rss']:5d} {r['td_paths']:8d} "
+                f"{r['td_time']:6.2f}")
         if phc:
             line += f" {str(r['phc_roots']):>9} {r['phc_time']:7.2f} {r['time'] / r['phc_time']:6.2f}"
         print(line)

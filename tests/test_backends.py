@@ -37,7 +37,7 @@ def _solve_under_mpiexec(path, out):
            "--backend", "mpi", "--json", str(out)]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.count("paths in") == 1          # only rank 0 reports
+    assert proc.stdout.count(" start) in ") == 1      # only rank 0 reports
     return out.read_text()
 
 
@@ -77,7 +77,7 @@ def test_library_call_reports_the_run(capsys):
     r = ad.solve(ad.example_system("noon3"), backend="processes", workers=2)
     assert r.n_nonsingular == 21
     assert r.stats["backend"] == "processes" and r.stats["workers"] == 2
-    assert r.stats["paths_tracked"] == 27 and r.stats["paths_resumed"] == 0
+    assert r.stats["paths_tracked"] == 21 and r.stats["paths_resumed"] == 0     # its mixed volume
 
 
 def test_a_plan_too_large_to_travel_with_every_task_reaches_every_worker(monkeypatch):

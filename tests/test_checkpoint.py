@@ -20,7 +20,8 @@ def _cli(*args):
 
 def test_driver_killed_then_resumed(tmp_path, capsys):
     checkpoint, out = tmp_path / "c6.ckpt", tmp_path / "c6.json"
-    command = _cli("cyclic6", "--checkpoint", str(checkpoint), "--json", str(out))
+    # the total-degree start: 720 paths, long enough to be killed in the middle
+    command = _cli("cyclic6", "--start-system", "total_degree", "--checkpoint", str(checkpoint), "--json", str(out))
     driver = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         assert _wait_for_records(checkpoint, 2), "no task finished in time"
@@ -33,7 +34,7 @@ def test_driver_killed_then_resumed(tmp_path, capsys):
     resumed = int(rerun.stdout.split(" resumed from the checkpoint")[0].rsplit(", ", 1)[1])
     assert 0 < resumed < 720
     reference = tmp_path / "fresh.json"
-    assert main(["solve", "cyclic6", "--json", str(reference)]) == 0
+    assert main(["solve", "cyclic6", "--start-system", "total_degree", "--json", str(reference)]) == 0
     capsys.readouterr()
     assert out.read_text() == reference.read_text()
 

@@ -50,16 +50,16 @@ def test_close_distinct_roots_are_not_merged():
 
 
 def test_solutions_at_infinity():
-    r = ad.solve(["x*y - 1", "x - 2"])     # Bezout 2: one finite root, one path to infinity
+    r = ad.solve(["x*y - 1", "x - 2"], start_system="total_degree")   # Bezout 2: one path to infinity
     assert r.summary() == {"paths": 2, "nonsingular": 1, "singular": 0, "at_infinity": 1, "failed": 0, "real": 1}
     assert np.allclose(r.solutions()[0], [2, 0.5])
-    r = ad.solve(["x + y - 1", "x + y - 2"])   # parallel lines meet only at infinity
+    r = ad.solve(["x + y - 1", "x + y - 2"], start_system="total_degree")   # they meet only at infinity
     assert r.n_at_infinity == 1 and len(r.distinct) == 0
 
 
 def test_mixed_singular_regular_and_infinite():
     # (x-1)^2 (x+1) = 0 and x*y = 1: roots (1, 1) double, (-1, -1) simple; 3 paths to infinity
-    r = ad.solve(["(x - 1)^2*(x + 1)", "x*y - 1"])
+    r = ad.solve(["(x - 1)^2*(x + 1)", "x*y - 1"], start_system="total_degree")
     kinds = sorted((d.kind.value, d.multiplicity) for d in r.distinct)
     assert kinds == [("nonsingular", 1), ("singular", 2)]
     assert r.n_at_infinity == 3 and r.n_failed == 0
@@ -106,7 +106,7 @@ def test_parameter_homotopy_moves_every_root():
 
 def test_multihomogeneous_start_tracks_fewer_paths_to_the_same_roots():
     eqs = random_bilinear_system(3)
-    total = ad.solve(eqs)
+    total = ad.solve(eqs, start_system="total_degree")
     multi = ad.solve(eqs, start_system="multihomogeneous", variable_groups=[["x1", "x2"], ["y1", "y2"]])
     assert total.n_paths == 16 and multi.n_paths == 6
     assert multi.n_nonsingular == total.n_nonsingular == 6 and multi.n_at_infinity == 0
@@ -135,7 +135,7 @@ def test_result_accessors():
     (dict(system=["x^2 - 1", "x + y", "y"]), SystemFormatError, "3 equations in 2 unknowns"),
     (dict(system=["x + y"]), SystemFormatError, "1 equations in 2 unknowns"),
     (dict(system=["x^2 - 1"], seed=-1), InvalidInputError, "seed"),
-    (dict(system=["x^2 - 1"], start_system="polyhedral"), InvalidInputError, "start_system"),
+    (dict(system=["x^2 - 1"], start_system="linear_product"), InvalidInputError, "start_system"),
     (dict(system=["x^2 - 1"], backend="gpu"), InvalidInputError, "backend"),
     (dict(system=["x^2 - a"], ), SystemFormatError, None),
 ])
