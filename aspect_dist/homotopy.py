@@ -159,7 +159,7 @@ def evaluate_lanes(xs, ts, L, N, q0, dq, kernel, ws, Yr, Yi):
                 q = t ** e
                 Yr[N + p, l] = q
                 Yi[N + p, l] = 0.0
-                rates[p, l] = e * t ** (e - 1.0) if t > 0.0 or e == 1.0 else 0.0
+                rates[p, l] = e * q / t if t > 0.0 else (1.0 if e == 1.0 else 0.0)
             continue
         for p in range(P):
             q = q0[p] + ts[l] * dq[p]
@@ -175,8 +175,9 @@ def evaluate_lanes(xs, ts, L, N, q0, dq, kernel, ws, Yr, Yi):
 def lane_newton_tangent(ws, l, x, rates, A, M, R):
     """After :func:`evaluate_lanes`: solve ``H_X [ΔX, dX/dt] = -[H, H_t]`` for lane ``l``.
 
-    ``x (N,)`` is the lane's point (for the patch rows), ``rates`` the parameters' ``dq/dt``.  On return ``R[:, 0]`` is the Newton
-    update and ``R[:, 1]`` the tangent; the result is False where ``H_X`` is singular.
+    ``x (N,)`` is the lane's point (for the patch rows), ``rates`` the parameters' ``dq/dt``.
+    On return ``R[:, 0]`` is the Newton update and ``R[:, 1]`` the tangent; the result is False
+    where ``H_X`` is singular.
     """
     Fr, Fi, Jr, Ji = ws[6], ws[7], ws[8], ws[9]
     N = x.size
@@ -267,7 +268,7 @@ class Homotopy:
         return G, GX
 
     def _with_parameters(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """The system's columns at ``(X, t)``: the coordinates, then ``q0 + t dq``."""
+        """The system's columns at ``(X, t)``: the coordinates, then the parameters ``q(t)``."""
         return np.concatenate([X, self.parameters(t)[0]], axis=1)
 
     @cached_property

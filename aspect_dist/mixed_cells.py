@@ -35,6 +35,7 @@ import numba
 import numpy as np
 
 from .errors import InvalidInputError
+from .phc import as_system
 
 EPS = 1e-9          # pivot and feasibility tolerance of the simplex (the data are O(1))
 
@@ -193,7 +194,6 @@ def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
     compatible = np.zeros((E, E), np.bool_)
     for d in range(n):
         for e in range(level_start[d], level_start[d + 1]):
-            compatible[e, e] = True
             for f in range(level_start[d + 1], E):
                 pair[0], pair[1] = e, f
                 if _edge_feasible(pair, 2, EQ, EQB, INQ, INQB, INQN):
@@ -365,11 +365,12 @@ def _check_supports(supports):
             raise InvalidInputError(f"system: equation {i + 1} has no terms or the system is not square")
 
 
-def torus_mixed_volume(supports, rng) -> tuple[int, list[MixedCell]]:
-    """The mixed volume of the supports and the mixed cells of one random lifting."""
+def torus_cells(supports, rng, budget: int | None = None) -> tuple[list[np.ndarray], list[MixedCell]]:
+    """A random lifting of the supports and its mixed cells (their volumes sum to the mixed
+    volume)."""
     _check_supports(supports)
-    cells = mixed_cells(supports, random_liftings(supports, rng))
-    return sum(c.volume for c in cells), cells
+    lifting = random_liftings(supports, rng)
+    return lifting, mixed_cells(supports, lifting, budget)
 
 
 def stable_cells(supports, rng, budget: int | None = None):
@@ -438,12 +439,10 @@ def mixed_volume(system, *, stable: bool = False, seed: int = 0) -> int:
         system: a :class:`PolynomialSystem`, a list of equations, or a PHCpack file's path.
         seed: seeds the random lifting (the count does not depend on it).
     """
-    from .phc import as_system
-
     system = as_system(system)
     system.require_square()
     supports = supports_of(system)
     rng = np.random.default_rng(seed)
     if stable:
         return stable_cells(supports, rng)[3]
-    return torus_mixed_volume(supports, rng)[0]
+    return sum(c.volume for c in torus_cells(supports, rng)[1])

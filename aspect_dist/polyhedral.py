@@ -28,7 +28,7 @@ import numpy as np
 from .binomial import BinomialSystem
 from .evaluation import CompiledSystem
 from .homotopy import Homotopy
-from .mixed_cells import mixed_cells, random_liftings, stable_cells, supports_of
+from .mixed_cells import stable_cells, supports_of, torus_cells
 from .plain import pack_array, unpack_array
 from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
 
@@ -60,8 +60,7 @@ def polyhedral_data(system: CompiledSystem, rng: np.random.Generator, budget: in
     supports = supports_of(system)
     torus = bool(nonzero_at_roots(system).all())
     if torus:
-        lifting = random_liftings(supports, rng)
-        cells = mixed_cells(supports, lifting, budget)
+        lifting, cells = torus_cells(supports, rng, budget)
         counts = {"mixed_volume": sum(c.volume for c in cells)}
     else:
         supports, lifting, cells, stable = stable_cells(supports, rng, budget)
@@ -91,6 +90,7 @@ class PolyhedralStart:
     def __init__(self, data: dict, seed: int):
         points, starts = unpack_array(data["points"]), unpack_array(data["point_starts"])
         self.supports = [points[a:b] for a, b in zip(starts[:-1], starts[1:])]
+        self.points, self.equation_starts = points, starts
         coefficients, lifting = unpack_array(data["coefficients"]), unpack_array(data["lifting"])
         self.coefficients = [coefficients[a:b] for a, b in zip(starts[:-1], starts[1:])]
         self.lifting = [lifting[a:b] for a, b in zip(starts[:-1], starts[1:])]
@@ -106,8 +106,7 @@ class PolyhedralStart:
 
     def compiled(self) -> CompiledSystem:
         """``G`` homogenized over one group (the homogeneous coordinates of the target)."""
-        affine = CompiledSystem(np.vstack(self.supports), np.concatenate(self.coefficients),
-                                np.cumsum([0] + [len(s) for s in self.supports]).astype(np.int64), self.n)
+        affine = CompiledSystem(self.points, np.concatenate(self.coefficients), self.equation_starts, self.n)
         return affine.homogenize(self.groups)
 
     def _cell(self, k: int):
@@ -124,10 +123,9 @@ class PolyhedralStart:
             moving = np.flatnonzero(flat > 0)
             smallest = flat[moving].min() if moving.size else 1.0
             exps = np.zeros((len(flat), self.n + len(moving)), dtype=np.int64)
-            exps[:, :self.n] = np.vstack(self.supports)
+            exps[:, :self.n] = self.points
             exps[moving, self.n + np.arange(len(moving))] = 1
-            system = CompiledSystem(exps, np.concatenate(self.coefficients),
-                                    np.cumsum([0] + [len(s) for s in self.supports]).astype(np.int64), self.n)
+            system = CompiledSystem(exps, np.concatenate(self.coefficients), self.equation_starts, self.n)
             P = len(moving)
             homotopy = Homotopy(system.homogenize(self.groups), self.n, self.groups, np.zeros(P), np.zeros(P),
                                 np.random.default_rng([self.seed, k]), powers=flat[moving] / smallest)

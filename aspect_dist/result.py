@@ -116,8 +116,7 @@ class SolveResult:
         self.start_system = start_system
         # the root counts computed to choose the start: total_degree, multihomogeneous,
         # mixed_volume, stable_mixed_volume (those computed)
-        self.root_counts = None if root_counts is None else {
-            k: int(v) for k, v in root_counts.items() if k != "mixed_cell_seconds"}
+        self.root_counts = root_counts
         self.path_results = sorted(path_results, key=lambda r: r.path_number)
         self.distinct, _ = merge(self.path_results)
         self.stats: dict = {}   # how the run went (backend, workers, timings); not part of the JSON

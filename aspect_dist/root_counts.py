@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from .evaluation import CompiledSystem
-from .mixed_cells import BudgetExceeded, mixed_cells, random_liftings, supports_of
+from .mixed_cells import BudgetExceeded, supports_of, torus_cells
 from .polyhedral import polyhedral_data
 from .start_systems import bezout_number
 
@@ -84,8 +84,8 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
     """The counts, the best partition and (where computed) the polyhedral start's data.
 
     Returns ``{"total_degree", "multihomogeneous", "groups", "mixed_volume",
-    "stable_mixed_volume" (where roots may have zero coordinates), "polyhedral" (the data, or
-    None), "mixed_cell_seconds"}``.  With ``bounded`` the mixed-cell searches may solve
+    "stable_mixed_volume" (where roots may have zero coordinates), "polyhedral_paths",
+    "polyhedral" (the data, or None), "mixed_cell_seconds"}``.  With ``bounded`` the mixed-cell searches may solve
     :data:`LPS_PER_PATH` linear problems per path of the best Bézout start (at least
     :data:`MIN_LPS`), so that counting never costs what tracking those paths would; a count
     whose search runs out is left out.
@@ -101,10 +101,9 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
     try:
         data = polyhedral_data(system, rng, budget)
         out.update({k: v for k, v in data["counts"].items() if k != "paths"})
-        out["polyhedral"] = data
+        out["polyhedral"], out["polyhedral_paths"] = data, data["counts"]["paths"]
         if not data["torus"]:
-            supports = supports_of(system)
-            out["mixed_volume"] = sum(c.volume for c in mixed_cells(supports, random_liftings(supports, rng), budget))
+            out["mixed_volume"] = sum(c.volume for c in torus_cells(supports_of(system), rng, budget)[1])
     except BudgetExceeded:
         pass
     out["mixed_cell_seconds"] = time.perf_counter() - started
@@ -114,6 +113,6 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
 def choose(counts: dict) -> str:
     """``auto``'s choice: the start with the fewest paths (ties to the Bézout starts)."""
     options = [(counts["total_degree"], 0, "total_degree"), (counts["multihomogeneous"], 1, "multihomogeneous")]
-    if counts.get("polyhedral") is not None:
-        options.append((counts["polyhedral"]["counts"]["paths"], 2, "polyhedral"))
+    if counts.get("polyhedral_paths") is not None:
+        options.append((counts["polyhedral_paths"], 2, "polyhedral"))
     return min(options)[2]

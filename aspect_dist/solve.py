@@ -49,6 +49,7 @@ class SolvePlan:
         polyhedral: the polyhedral start (:func:`.polyhedral.polyhedral_data`): supports,
             generic coefficients, lifting and mixed cells.
         root_counts: the counts computed when the start was chosen (reported, not used).
+        mixed_cell_seconds: the time those counts took.
     """
 
     system: CompiledSystem
@@ -62,6 +63,7 @@ class SolvePlan:
     target_parameters: np.ndarray | None = None
     polyhedral: dict | None = None
     root_counts: dict | None = None
+    mixed_cell_seconds: float | None = None
 
     def __post_init__(self):
         self._built = None
@@ -290,20 +292,19 @@ def _start_plan(system: PolynomialSystem, compiled: CompiledSystem, start_system
         counts = root_counts(compiled, rng)
     else:
         counts = root_counts(compiled, rng, bounded=True)
-        start_system = choose(counts)
     if variable_groups is not None:
         given = _groups(system, variable_groups)
         count = partition_count(compiled, given)
         if count < counts["multihomogeneous"]:
             counts.update(multihomogeneous=count, groups=given)
-        if start_system == "auto":
-            start_system = choose(counts)
+    if start_system == "auto":
+        start_system = choose(counts)
     groups = counts["groups"] if start_system == "multihomogeneous" else [list(range(n))]
     plan = SolvePlan(compiled, groups, start_system, seed,
                      polyhedral=counts["polyhedral"] if start_system == "polyhedral" else None)
-    plan.root_counts = {k: counts[k] for k in ("total_degree", "multihomogeneous", "mixed_volume",
-                                               "stable_mixed_volume") if k in counts}
-    plan.root_counts["mixed_cell_seconds"] = counts["mixed_cell_seconds"]
+    plan.root_counts = {k: int(counts[k]) for k in ("total_degree", "multihomogeneous", "mixed_volume",
+                                                    "stable_mixed_volume") if k in counts}
+    plan.mixed_cell_seconds = counts["mixed_cell_seconds"]
     return plan
 
 
@@ -400,8 +401,8 @@ def solve_plan(system: PolynomialSystem, plan: SolvePlan, *, executor=None, back
                                    progress="paths" if progress else None)
         result = SolveResult(system.variable_names, results[0], plan.seed, plan.start_system, plan.root_counts)
         result.stats = dict(stats, wall_seconds=time.perf_counter() - started)
-        if plan.root_counts is not None:
-            result.stats["mixed_cell_seconds"] = plan.root_counts["mixed_cell_seconds"]
+        if plan.mixed_cell_seconds is not None:
+            result.stats["mixed_cell_seconds"] = plan.mixed_cell_seconds
         return result
 
     return run_on(work, executor, backend, workers, scheduler, scheduled=checkpoint is not None or progress)

@@ -17,10 +17,9 @@ from __future__ import annotations
 import hashlib
 import os
 import time
+from importlib import import_module
 
 import msgpack
-
-from importlib import import_module
 
 from .execution import pack_columns
 from .plain import unpack_array

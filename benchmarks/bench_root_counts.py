@@ -52,9 +52,8 @@ def counts(system: PolynomialSystem, groups, timeout: float) -> dict:
         found, seconds = queue.get()
         row.update(polyhedral=found["paths"], seconds=seconds,
                    bkk=found.get("mixed_volume", found.get("stable_mixed_volume")))
-    pick = {"total_degree": row["total_degree"], "multihomogeneous": min(row["groups"], row["best"]),
-            "polyhedral": None if row["polyhedral"] is None else {"counts": {"paths": row["polyhedral"]}}}
-    row["auto"] = choose(pick)
+    row["auto"] = choose({"total_degree": row["total_degree"], "multihomogeneous": min(row["groups"], row["best"]),
+                          "polyhedral_paths": row["polyhedral"]})
     return row
 
 
