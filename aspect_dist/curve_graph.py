@@ -6,8 +6,6 @@ import json
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 from .errors import SolveError
 
@@ -48,6 +46,9 @@ class CurveGraph:
             return 0
         i = [a.nodes[0] for a in self.arcs]
         j = [a.nodes[1] for a in self.arcs]
+        from scipy.sparse import coo_matrix            # here, not at import: a solve never needs it
+        from scipy.sparse.csgraph import connected_components
+
         adjacency = coo_matrix((np.ones(len(i)), (i, j)), shape=(len(self.nodes),) * 2)
         return int(connected_components(adjacency, directed=False)[0])
 
