@@ -141,9 +141,10 @@ def evaluate_lanes(xs, ts, L, N, q0, dq, kernel, ws, Yr, Yi):
     """Evaluate the homotopy and its Jacobian at the lanes' points ``xs[l] (N,)`` and ``t = ts[l]``.
 
     ``kernel`` holds the term arrays of ``P``, then the product-form start system, if any
-    (:func:`_add_start_products`), then the parameters' powers and the buffer of their rates.
-    The parameter columns get ``q0 + t dq`` or, with powers, ``t^{powers}`` (real ``t ∈ [0, 1]``:
-    the polyhedral homotopy); ``rates[p, l]`` receives ``dq_p/dt``.  Results stay in ``ws``.
+    (:func:`_add_start_products`), then the lanes' powers and the buffer of the rates.  The
+    parameter columns get ``q0 + t dq`` or, where ``powers`` has columns, ``t^{powers[l]}`` with
+    each lane's own exponents (real ``t ∈ [0, 1]``: the polyhedral homotopies of all mixed cells
+    at once); ``rates[p, l]`` receives ``dq_p/dt``.  Results stay in ``ws``.
     """
     (eq_starts, cr, ci, fac_starts, fac_vars, fac_exps, col_deg, start_forms, start_counts, start_gamma,
      powers, rates) = kernel
@@ -152,10 +153,10 @@ def evaluate_lanes(xs, ts, L, N, q0, dq, kernel, ws, Yr, Yi):
         for j in range(N):
             Yr[j, l] = xs[l, j].real
             Yi[j, l] = xs[l, j].imag
-        if powers.size:
+        if powers.shape[1]:
             t = max(ts[l].real, 0.0)
             for p in range(P):
-                e = powers[p]
+                e = powers[l, p]
                 q = t ** e
                 Yr[N + p, l] = q
                 Yi[N + p, l] = 0.0
@@ -213,12 +214,14 @@ class Homotopy:
         rng: draws the random patches.
         start_forms, start_counts, gamma: ``G_i = ∏_{k < counts[i]} forms[i, k] · X`` (then the
             only parameter must be ``t`` itself: ``q0 = 0``, ``dq = 1``).
-        powers: real exponents ``e_p``: the parameters are ``t^{e_p}`` instead of the line
-            (the polyhedral homotopy; ``q0``, ``dq`` then only give the number of parameters).
+        powered: the parameters are ``t^{e_p}`` instead of the line, with exponents given
+            path by path to :func:`.tracker.track` (the polyhedral homotopies; ``q0``, ``dq``
+            then only give the number of parameters).  Such a homotopy runs in the compiled
+            tracker only.
     """
 
     def __init__(self, system: CompiledSystem, n: int, groups, q0, dq, rng: np.random.Generator,
-                 start_forms=None, start_counts=None, gamma: complex = 1.0, powers=None):
+                 start_forms=None, start_counts=None, gamma: complex = 1.0, powered: bool = False):
         self.system = system
         self.n = n
         self.groups = [list(g) for g in groups]
@@ -233,24 +236,14 @@ class Homotopy:
         self.start_counts = (np.zeros(m, np.int64) if start_counts is None
                              else np.asarray(start_counts, dtype=np.int64))
         self.gamma = np.array([gamma], dtype=np.complex128)
-        self.powers = np.zeros(0) if powers is None else np.asarray(powers, dtype=np.float64)
+        self.powered = powered
 
     @property
     def kernel_arguments(self) -> tuple:
-        """``(q0, dq, A)``, the product-form start, the powers and the system's arrays, as the
-        compiled tracker takes them."""
-        return ((self.q0, self.dq, self.patches.A, self.start_forms, self.start_counts, self.gamma, self.powers)
+        """``(q0, dq, A)``, the product-form start and the system's arrays, as the compiled
+        tracker takes them."""
+        return ((self.q0, self.dq, self.patches.A, self.start_forms, self.start_counts, self.gamma)
                 + self.system.kernel_arrays)
-
-    def parameters(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """The parameters ``q(t) (B, P)`` and their rates ``dq/dt``."""
-        t = np.asarray(t, dtype=np.complex128)[:, None]
-        if self.powers.size:
-            r = np.maximum(t.real, 0.0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                rate = np.where((r > 0) | (self.powers == 1.0), self.powers * r ** (self.powers - 1.0), 0.0)
-            return (r ** self.powers).astype(np.complex128), rate.astype(np.complex128)
-        return self.q0[None, :] + t * self.dq[None, :], np.broadcast_to(self.dq, (t.shape[0], self.dq.size))
 
     def _start_part(self, X: np.ndarray):
         """``G (B, n)`` and ``G_X (B, n, N)`` of the product-form start (zeros without one)."""
@@ -268,8 +261,9 @@ class Homotopy:
         return G, GX
 
     def _with_parameters(self, X: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """The system's columns at ``(X, t)``: the coordinates, then the parameters ``q(t)``."""
-        return np.concatenate([X, self.parameters(t)[0]], axis=1)
+        """The system's columns at ``(X, t)``: the coordinates, then ``q0 + t dq``."""
+        q = self.q0[None, :] + np.asarray(t)[:, None] * self.dq[None, :]
+        return np.concatenate([X, q], axis=1)
 
     @cached_property
     def _absolute(self) -> CompiledSystem:
@@ -298,7 +292,7 @@ class Homotopy:
         s = self.gamma[0] * (1 - t)
         F = F + s[:, None] * G
         FX = J[:, :, :N] + s[:, None, None] * GX
-        Ft = np.einsum("bip,bp->bi", J[:, :, N:], self.parameters(t)[1]) - self.gamma[0] * G
+        Ft = np.einsum("bip,p->bi", J[:, :, N:], self.dq) - self.gamma[0] * G
         k = len(self.groups)
         H = np.concatenate([F, self.patches.residual(X)], axis=1)
         HX = np.concatenate([FX, np.broadcast_to(self.patches.A, (B, k, N))], axis=1)

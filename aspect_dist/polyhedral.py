@@ -11,8 +11,10 @@ divided in equation ``i`` by ``t^{β_i}`` (its cell edge's lifted height), gives
 whose exponents vanish on the cell's two points and are positive elsewhere: at ``t = 0`` it is
 the cell's binomial system (:mod:`.binomial`, ``vol`` roots), at ``t = 1`` it is ``G``.  The
 exponents are divided by the smallest positive one (the substitution ``t ↦ t^{1/e_min}``), so
-that no term is flat in ``t`` near the start.  These homotopies run in the compiled tracker with
-power parameters (:class:`.homotopy.Homotopy`); the roots of ``G`` then start the straight line
+that no term is flat in ``t`` near the start.  All cells' homotopies are one powered homotopy
+of the compiled tracker (:class:`.homotopy.Homotopy`: every term of ``G`` has a parameter
+``t^e``, and each path carries its cell's exponents), so the paths of all cells share its lanes;
+the roots of ``G`` then start the straight line
 ``(1 - t) γ G + t F`` (:func:`.homotopy.straight_line`) like any other start system.
 
 Roots of ``F`` with zero coordinates: unless every variable is proved non-zero at every root
@@ -22,6 +24,8 @@ generic ``G``, by the coefficient-parameter homotopy theorem (Morgan–Sommese 1
 """
 
 from __future__ import annotations
+
+from functools import cached_property
 
 import numpy as np
 
@@ -84,7 +88,7 @@ class PolyhedralStart:
 
     Args:
         data: from :func:`polyhedral_data`.
-        seed: seeds the patches of the cells' homotopies.
+        seed: seeds the patches of the cells' homotopy.
     """
 
     def __init__(self, data: dict, seed: int):
@@ -109,8 +113,20 @@ class PolyhedralStart:
         affine = CompiledSystem(self.points, np.concatenate(self.coefficients), self.equation_starts, self.n)
         return affine.homogenize(self.groups)
 
+    @cached_property
+    def homotopy(self) -> Homotopy:
+        """The cells' homotopies as one powered homotopy: every term of ``G`` times its own
+        parameter ``t^e``, each path bringing its cell's exponents (:meth:`_cell`), so that the
+        paths of all cells fill the tracker's lanes together."""
+        T = len(self.points)
+        exps = np.hstack([self.points, np.eye(T, dtype=np.int64)])
+        system = CompiledSystem(exps, np.concatenate(self.coefficients), self.equation_starts, self.n)
+        return Homotopy(system.homogenize(self.groups), self.n, self.groups, np.zeros(T), np.zeros(T),
+                        np.random.default_rng([self.seed, 1]), powered=True)
+
     def _cell(self, k: int):
-        """The homotopy of cell ``k`` and its binomial system (built once)."""
+        """Cell ``k``'s exponents ``⟨a, α⟩ + ω(a) - β_i`` over the smallest positive one (zero on
+        its edges) and its binomial system (built once)."""
         if k not in self._cell_cache:
             alpha = self.normals[k]
             heights = []
@@ -120,37 +136,34 @@ class PolyhedralStart:
                 h[self.cells[k, i]] = 0.0
                 heights.append(np.maximum(h, 0.0))
             flat = np.concatenate(heights)
-            moving = np.flatnonzero(flat > 0)
-            smallest = flat[moving].min() if moving.size else 1.0
-            exps = np.zeros((len(flat), self.n + len(moving)), dtype=np.int64)
-            exps[:, :self.n] = self.points
-            exps[moving, self.n + np.arange(len(moving))] = 1
-            system = CompiledSystem(exps, np.concatenate(self.coefficients), self.equation_starts, self.n)
-            P = len(moving)
-            homotopy = Homotopy(system.homogenize(self.groups), self.n, self.groups, np.zeros(P), np.zeros(P),
-                                np.random.default_rng([self.seed, k]), powers=flat[moving] / smallest)
+            moving = flat > 0
+            exponents = flat / (flat[moving].min() if moving.any() else 1.0)
             V, r = [], []
             for i, (S, c) in enumerate(zip(self.supports, self.coefficients)):
                 a, b = self.cells[k, i]
                 V.append(S[a] - S[b])
                 r.append(-c[b] / c[a])
-            self._cell_cache[k] = (homotopy, BinomialSystem(np.array(V), np.array(r)))
+            self._cell_cache[k] = (exponents, BinomialSystem(np.array(V), np.array(r)))
         return self._cell_cache[k]
 
     def solutions(self, indices, options: TrackerOptions | None = None) -> np.ndarray:
         """The roots of ``G`` with these path numbers, ``(len, n + 1)`` homogeneous coordinates
         (``h = 1``), each tracked from its cell's binomial root; NaN where a path failed."""
         indices = np.asarray(indices, dtype=np.int64)
-        X = np.full((len(indices), self.n + 1), np.nan, dtype=np.complex128)
+        B = len(indices)
+        Y0 = np.ones((B, self.n + 1), dtype=np.complex128)
+        powers = np.empty((B, len(self.points)))
         cell_of = np.searchsorted(self.offsets, indices, side="right") - 1
         for k in np.unique(cell_of):
             rows = np.flatnonzero(cell_of == k)
-            homotopy, binomial = self._cell(int(k))
-            y = binomial.solutions(indices[rows] - self.offsets[k])
-            Y0 = homotopy.patches.project(np.concatenate([y, np.ones((len(rows), 1))], axis=1))
-            end = track(homotopy, Y0, LineSegment(np.zeros(len(rows)), np.ones(len(rows))),
-                        options or PRESETS["default"])
-            done = end.status == TrackStatus.DONE
-            X[rows[done], :self.n] = end.X[done, :self.n] / end.X[done, self.n:]
-            X[rows[done], self.n] = 1.0
+            exponents, binomial = self._cell(int(k))
+            Y0[rows, :self.n] = binomial.solutions(indices[rows] - self.offsets[k])
+            powers[rows] = exponents
+        homotopy = self.homotopy
+        end = track(homotopy, homotopy.patches.project(Y0), LineSegment(np.zeros(B), np.ones(B)),
+                    options or PRESETS["default"], powers=powers)
+        X = np.full((B, self.n + 1), np.nan, dtype=np.complex128)
+        done = end.status == TrackStatus.DONE
+        X[done, :self.n] = end.X[done, :self.n] / end.X[done, self.n:]
+        X[done, self.n] = 1.0
         return X

@@ -105,14 +105,15 @@ class TrackState:
 
 @numba.njit(cache=True, nogil=True)
 def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_iterations, target,
-                  q0, dq, A, start_forms, start_counts, start_gamma, powers, eq_starts, coefs, fac_starts, fac_vars,
-                  fac_exps, col_deg,
+                  q0, dq, A, start_forms, start_counts, start_gamma, eq_starts, coefs, fac_starts, fac_vars,
+                  fac_exps, col_deg, path_powers,
                   tau_out, status_out, steps_out, rejected_out):
     B, N = X.shape
     n = eq_starts.size - 1
     m = N + q0.size
+    lane_powers = np.zeros((LANES, path_powers.shape[1]))       # each lane's path's exponents
     kernel = (eq_starts, coefs.real.copy(), coefs.imag.copy(), fac_starts, fac_vars, fac_exps, col_deg,
-              start_forms, start_counts, start_gamma, powers, np.zeros((q0.size, LANES), dtype=np.complex128))
+              start_forms, start_counts, start_gamma, lane_powers, np.zeros((q0.size, LANES), dtype=np.complex128))
     ws = workspace(n, m, fac_starts, col_deg)
     Yr, Yi = np.empty((m, LANES)), np.empty((m, LANES))
     M = np.empty((N, N), dtype=np.complex128)
@@ -147,12 +148,14 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
             for j in range(N):
                 xs[L, j] = X[p, j]
                 vs[L, j] = V[p, j]
+            lane_powers[L] = path_powers[p]
             taus[L], hs[L], steps[L], rejected[L] = 0.0, h0, 0, 0
             L += 1
         if not has_v and L > start:               # tangents at the new start points
             for l in range(start, L):
                 ts[l] = segment_t(kind, SP[lane_path[l]], 0.0)
-            evaluate_lanes(xs[start:], ts[start:], L - start, N, q0, dq, kernel, ws, Yr, Yi)
+            fresh = kernel[:10] + (lane_powers[start:], kernel[11])
+            evaluate_lanes(xs[start:], ts[start:], L - start, N, q0, dq, fresh, ws, Yr, Yi)
             for l in range(start, L):
                 ok[l] = lane_newton_tangent(ws, l - start, xs[l], kernel[11], A, M, R)
                 for j in range(N):
@@ -196,15 +199,18 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
                     for j in range(N):
                         xs[l, j] = xs[L, j]
                         vs[l, j] = vs[L, j]
+                    lane_powers[l] = lane_powers[L]
                     taus[l], hs[l], steps[l], rejected[l] = taus[L], hs[L], steps[L], rejected[L]
 
 
 def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["default"],
-          dXdt: np.ndarray | None = None) -> TrackState:
+          dXdt: np.ndarray | None = None, powers: np.ndarray | None = None) -> TrackState:
     """Track every row of ``X0 (B, N)`` from ``τ = 0`` to ``τ = 1`` along ``segment``.
 
     Args:
         dXdt: the tangents at ``X0`` if already known (saves one Jacobian per path).
+        powers: ``(B, P)``, each path's exponents of a powered homotopy (see
+            :class:`.homotopy.Homotopy`).
     """
     B = X0.shape[0]
     X = np.array(X0, dtype=np.complex128)
@@ -213,10 +219,13 @@ def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["
     status = np.full(B, TrackStatus.ACTIVE, dtype=np.int8)
     steps = np.zeros(B, dtype=np.int64)
     rejected = np.zeros(B, dtype=np.int64)
+    if homotopy.powered != (powers is not None):
+        raise ValueError("track: a powered homotopy needs the paths' powers, and only it takes them")
+    path_powers = np.zeros((B, 0)) if powers is None else np.ascontiguousarray(powers, dtype=np.float64)
     o = options
     _track_kernel(X, V, dXdt is not None, segment.kind, segment.params, o.initial_step, o.max_step,
                   o.min_step, o.max_steps, o.corrector_tol, o.max_corrector_iterations, o.predictor_target,
-                  *homotopy.kernel_arguments, tau, status, steps, rejected)
+                  *homotopy.kernel_arguments, path_powers, tau, status, steps, rejected)
     return TrackState(X, V, tau, status, steps, rejected)
 
 
