@@ -122,7 +122,7 @@ class CurveTracer:
         solution of a generic hyperplane section)."""
         def paths(system, extra=()):
             start = self._start(extra)
-            if start["start_system"] == "total_degree":
+            if "variable_groups" not in start:
                 return int(np.prod(system.degrees(), dtype=object))
             names = system.variable_names
             groups = [[names.index(v) for v in g] for g in start["variable_groups"]]
@@ -153,12 +153,11 @@ class CurveTracer:
 
     def _start(self, extra=(), without=None) -> dict:
         """Start-system arguments of a solve over the variables (less ``without``) and ``extra``:
-        the multi-homogeneous start of the curve's groups, or the total degree.  (The mixed
-        cells of these systems cost more to find than their paths cost to track, so far.)"""
+        the automatic choice (:mod:`.root_counts`), offered the curve's variable groups."""
         if self.groups is None:
-            return dict(start_system="total_degree")
+            return dict(start_system="auto")
         groups = [[v for v in g if v != without] for g in self.groups] + ([list(extra)] if extra else [])
-        return dict(start_system="multihomogeneous", variable_groups=[g for g in groups if g])
+        return dict(start_system="auto", variable_groups=[g for g in groups if g])
 
     def _solve(self, system, **kwargs):
         result = solve(system, executor=self.executor, seed=self.seed, **kwargs)

@@ -41,6 +41,14 @@ EPS = 1e-9          # pivot and feasibility tolerance of the simplex (the data a
 
 
 @numba.njit(cache=True, nogil=True)
+def lp_work(rows, n):
+    """The work of one feasibility problem of ``rows`` constraints on ``α ∈ R^n``, in the units
+    of a search's budget: ``rows`` pivots on a tableau of ``rows × (2 n + rows)`` (so that a
+    budget bounds the search's time whatever the size of its problems)."""
+    return rows * rows * (2 * n + rows)
+
+
+@numba.njit(cache=True, nogil=True)
 def feasible(A, b, n_eq):
     """Is there an ``α`` with ``A[:n_eq] α = b[:n_eq]`` and ``A[n_eq:] α ≥ b[n_eq:]``?
 
@@ -184,33 +192,36 @@ def _closing(chosen, EQ, EQB, INQ, INQB, INQN):
 def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
     """Depth-first search over the supports (support ``d`` owns the edges
     ``level_start[d]:level_start[d + 1]``); returns the cells as rows of edge indices, in the
-    supports' order, and the number of linear problems solved.  Each node takes next the support
+    supports' order, and the work done (:func:`lp_work`).  Each node takes next the support
     with the fewest edges still compatible with every chosen edge (and is dropped where some
-    support has none).  The search stops after ``budget`` linear problems (then the count
+    support has none).  The search stops once its work exceeds ``budget`` (then the work
     returned exceeds it and the cells are incomplete)."""
     n = level_start.size - 1
     E = EQ.shape[0]
     pair = np.empty(2, np.int64)
     compatible = np.zeros((E, E), np.bool_)
+    out = np.empty((64, n), np.int64)
+    work = 0
     for d in range(n):
         for e in range(level_start[d], level_start[d + 1]):
             for f in range(level_start[d + 1], E):
                 pair[0], pair[1] = e, f
                 if _edge_feasible(pair, 2, EQ, EQB, INQ, INQB, INQN):
                     compatible[e, f] = compatible[f, e] = True
-    lps = E * E // 2
+                work += lp_work(2 + INQN[e] + INQN[f], n)
+                if work > budget:
+                    return out[:0], work
     allowed = np.ones((n + 1, E), np.bool_)
     taken = np.zeros(n, np.bool_)
     support = np.empty(n, np.int64)          # the support decided at each depth
     chosen = np.empty(n, np.int64)
     pos = np.zeros(n, np.int64)
-    out = np.empty((64, n), np.int64)
     count = 0
     depth = 0
     support[0] = _fewest(level_start, allowed[0], taken)
     taken[support[0]] = True
     pos[0] = level_start[support[0]]
-    while depth >= 0 and lps <= budget:
+    while depth >= 0 and work <= budget:
         d = support[depth]
         e = pos[depth]
         if e >= level_start[d + 1]:
@@ -239,12 +250,16 @@ def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
                 for f in range(level_start[d2], level_start[d2 + 1]):
                     if allowed[depth + 1, f]:
                         chosen[depth + 1] = f
+                        rows = depth + 2
+                        for q in range(depth + 2):
+                            rows += INQN[chosen[q]]
                         if depth + 2 == n:
                             ok = _closing(chosen, EQ, EQB, INQ, INQB, INQN)
+                            work += n * n * n + rows * n
                         else:
                             ok = _edge_feasible(chosen, depth + 2, EQ, EQB, INQ, INQB, INQN)
+                            work += lp_work(rows, n)
                         allowed[depth + 1, f] = ok
-                        lps += 1
         following = _fewest(level_start, allowed[depth + 1], taken)
         if following < 0:
             continue
@@ -252,7 +267,7 @@ def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
         support[depth] = following
         taken[following] = True
         pos[depth] = level_start[following]
-    return out[:count], lps
+    return out[:count], work
 
 
 @numba.njit(cache=True, nogil=True)
@@ -289,7 +304,7 @@ def _edge_arrays(S, w, edges):
 
 
 class BudgetExceeded(Exception):
-    """The mixed-cell search needed more linear problems than it was allowed."""
+    """The mixed-cell search needed more work (:func:`lp_work`) than it was allowed."""
 
 
 def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
@@ -298,7 +313,7 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     random reals).  ``supports[i]`` is an ``(m_i, n)`` integer array of exponents.
 
     Raises:
-        BudgetExceeded: the search needed more than ``budget`` linear problems.
+        BudgetExceeded: the search needed more than ``budget`` units of work (:func:`lp_work`).
     """
     S = [np.asarray(s, dtype=np.float64) for s in supports]
     w = [np.asarray(v, dtype=np.float64) for v in liftings]
@@ -306,6 +321,11 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     arrays = _edge_arrays(S, w, candidates)
     one = np.zeros(1, np.int64)
     lower = [[] for _ in S]
+    n = S[0].shape[1]
+    limit = np.iinfo(np.int64).max if budget is None else int(budget)
+    work = sum(lp_work(len(S[i]) - 1, n) for i, _, _ in candidates)
+    if work > limit:
+        raise BudgetExceeded(f"the mixed-cell search needs more than {limit} units of work")
     for k, e in enumerate(candidates):
         one[0] = k
         if feasible_edge(one, arrays):
@@ -317,12 +337,9 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     level_start = np.cumsum([0] + [len(lower[i]) for i in order]).astype(np.int64)
     arrays = _edge_arrays(S, w, edges)
     cells = []
-    limit = np.iinfo(np.int64).max if budget is None else int(budget)
-    if len(edges) ** 2 // 2 > limit:          # the table of compatible pairs alone is too dear
-        raise BudgetExceeded(f"the mixed-cell search needs more than {limit} linear problems")
-    rows, lps = _search(level_start, *arrays, limit)
-    if lps > limit:
-        raise BudgetExceeded(f"the mixed-cell search needed more than {limit} linear problems")
+    rows, spent = _search(level_start, *arrays, limit - work)
+    if spent > limit - work:
+        raise BudgetExceeded(f"the mixed-cell search needs more than {limit} units of work")
     for row in rows:
         picked = sorted(edges[k] for k in row)
         V = np.array([S[i][a] - S[i][b] for i, a, b in picked]).astype(np.int64)

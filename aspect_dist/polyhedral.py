@@ -59,7 +59,7 @@ def polyhedral_data(system: CompiledSystem, rng: np.random.Generator, budget: in
     (``mixed_volume`` or ``stable_mixed_volume``, and ``paths``).
 
     Raises:
-        BudgetExceeded: the mixed cells needed more than ``budget`` linear problems.
+        BudgetExceeded: the mixed cells needed more than ``budget`` units of work.
     """
     supports = supports_of(system)
     torus = bool(nonzero_at_roots(system).all())

@@ -23,8 +23,10 @@ from .polyhedral import polyhedral_data
 from .start_systems import bezout_number
 
 EXHAUSTIVE_VARIABLES = 6
-LPS_PER_PATH = 100          # the mixed-cell search may solve this many LPs per Bézout path in auto
-MIN_LPS = 50_000
+# The work (:func:`.mixed_cells.lp_work`, about 1 ns a unit here) auto's mixed-cell searches may do
+# per path of the best Bézout start: about 0.4 ms, under a third of what tracking a path costs.
+WORK_PER_PATH = 400_000
+MIN_WORK = 10_000_000
 
 
 def multidegrees(system: CompiledSystem, groups) -> np.ndarray:
@@ -86,9 +88,10 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
     Returns ``{"total_degree", "multihomogeneous", "groups", "mixed_volume",
     "stable_mixed_volume" (where roots may have zero coordinates), "polyhedral_paths",
     "polyhedral" (the data, or None), "mixed_cell_seconds"}``.  With ``bounded`` the mixed-cell searches may solve
-    :data:`LPS_PER_PATH` linear problems per path of the best Bézout start (at least
-    :data:`MIN_LPS`), so that counting never costs what tracking those paths would; a count
-    whose search runs out is left out.
+    :data:`WORK_PER_PATH` units of work per path of the best Bézout start (at least
+    :data:`MIN_WORK`), so that counting never costs what tracking those paths would; a count
+    whose search runs out is left out.  The budget counts work, not time: the choice of start
+    does not depend on the machine or its load.
     """
     total = int(np.prod(system.degrees(), dtype=object))
     mh, groups = best_partition(system)
@@ -96,7 +99,7 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
            "mixed_cell_seconds": 0.0}
     if not polyhedral:
         return out
-    budget = max(MIN_LPS, LPS_PER_PATH * min(total, mh)) if bounded else None
+    budget = max(MIN_WORK, WORK_PER_PATH * min(total, mh)) if bounded else None
     started = time.perf_counter()
     try:
         data = polyhedral_data(system, rng, budget)
