@@ -118,8 +118,9 @@ class CurveTracer:
 
     def path_estimate(self, critical: str = "solve") -> int:
         """Start paths of the critical (or, when ``critical="sampled"``, the seed sections'),
-        face and generic slice solves (the parameter homotopies then take one path per finite
-        solution of a generic hyperplane section)."""
+        face and generic slice solves under the curve's multi-homogeneous groups (the parameter
+        homotopies then take one path per finite solution of a generic hyperplane section).
+        An upper bound: where a mixed volume is smaller, ``auto`` tracks that many."""
         def paths(system, extra=()):
             start = self._start(extra)
             if "variable_groups" not in start:
