@@ -40,12 +40,16 @@ from .phc import as_system
 EPS = 1e-9          # pivot and feasibility tolerance of the simplex (the data are O(1))
 
 
-@numba.njit(cache=True, nogil=True)
-def lp_work(rows, n):
+def work_of(rows, n):
     """The work of one feasibility problem of ``rows`` constraints on ``α ∈ R^n``, in the units
     of a search's budget: ``rows`` pivots on a tableau of ``rows × (2 n + rows)`` (so that a
     budget bounds the search's time whatever the size of its problems)."""
     return rows * rows * (2 * n + rows)
+
+
+# the same, compiled for the search; Python calls the plain one, so that a search refused at
+# once never loads the compiled code
+lp_work = numba.njit(cache=True, nogil=True)(work_of)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -192,7 +196,7 @@ def _closing(chosen, EQ, EQB, INQ, INQB, INQN):
 def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
     """Depth-first search over the supports (support ``d`` owns the edges
     ``level_start[d]:level_start[d + 1]``); returns the cells as rows of edge indices, in the
-    supports' order, and the work done (:func:`lp_work`).  Each node takes next the support
+    supports' order, and the work done (:func:`work_of`).  Each node takes next the support
     with the fewest edges still compatible with every chosen edge (and is dropped where some
     support has none).  The search stops once its work exceeds ``budget`` (then the work
     returned exceeds it and the cells are incomplete)."""
@@ -304,7 +308,7 @@ def _edge_arrays(S, w, edges):
 
 
 class BudgetExceeded(Exception):
-    """The mixed-cell search needed more work (:func:`lp_work`) than it was allowed."""
+    """The mixed-cell search needed more work (:func:`work_of`) than it was allowed."""
 
 
 def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
@@ -313,7 +317,7 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     random reals).  ``supports[i]`` is an ``(m_i, n)`` integer array of exponents.
 
     Raises:
-        BudgetExceeded: the search needed more than ``budget`` units of work (:func:`lp_work`).
+        BudgetExceeded: the search needed more than ``budget`` units of work (:func:`work_of`).
     """
     S = [np.asarray(s, dtype=np.float64) for s in supports]
     w = [np.asarray(v, dtype=np.float64) for v in liftings]
@@ -323,9 +327,9 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     lower = [[] for _ in S]
     n = S[0].shape[1]
     limit = np.iinfo(np.int64).max if budget is None else int(budget)
-    work = sum(lp_work(len(S[i]) - 1, n) for i, _, _ in candidates)
-    if work > limit:
-        raise BudgetExceeded(f"the mixed-cell search needs more than {limit} units of work")
+    work = sum(work_of(len(S[i]) - 1, n) for i, _, _ in candidates)
+    if work + _pair_work_bound([len(s) for s in S], n) > limit:
+        raise BudgetExceeded(f"the mixed-cell search may need more than {limit} units of work")
     for k, e in enumerate(candidates):
         one[0] = k
         if feasible_edge(one, arrays):
@@ -347,6 +351,14 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
         cells.append(MixedCell(tuple((a, b) for _, a, b in picked), alpha, abs(integer_determinant(V))))
     cells.sort(key=lambda c: c.edges)
     return cells
+
+
+def _pair_work_bound(sizes, n) -> int:
+    """The work of the table of compatible pairs if every edge were a lower edge: an upper bound,
+    known before any problem is solved (so that a search that cannot fit is refused at once)."""
+    edges = [m * (m - 1) // 2 for m in sizes]
+    return sum(edges[i] * edges[j] * work_of(sizes[i] + sizes[j] - 2, n)
+               for i in range(len(sizes)) for j in range(i + 1, len(sizes)))
 
 
 def feasible_edge(chosen, arrays) -> bool:

@@ -23,7 +23,7 @@ from .polyhedral import polyhedral_data
 from .start_systems import bezout_number
 
 EXHAUSTIVE_VARIABLES = 6
-# The work (:func:`.mixed_cells.lp_work`, about 1 ns a unit here) auto's mixed-cell searches may do
+# The work (:func:`.mixed_cells.work_of`, about 1 ns a unit here) auto's mixed-cell searches may do
 # per path of the best Bézout start: about 0.4 ms, under a third of what tracking a path costs.
 WORK_PER_PATH = 400_000
 MIN_WORK = 10_000_000
