@@ -10,7 +10,8 @@ For each the table gives the total degree, the multi-homogeneous Bézout number 
 variable groups (the start used before polyhedral homotopies), the best partition found, the
 mixed volume (or, where roots may have zero coordinates, the stable mixed volume and the
 polyhedral start's paths), the seconds the mixed cells took, and the start ``auto`` picks.
-A mixed-cell search that runs past ``--timeout`` seconds (in a child process) is reported so.
+A mixed-cell search that runs past ``--timeout`` seconds (in a child process) is reported so,
+and one that fails (a section where an equation vanishes identically) as ``error``.
 """
 
 from __future__ import annotations
@@ -47,7 +48,9 @@ def counts(system: PolynomialSystem, groups, timeout: float) -> dict:
     child.join(timeout)
     if child.is_alive():
         child.terminate()
-        row.update(polyhedral=None, seconds=timeout)
+        row.update(polyhedral=None, seconds=timeout, failure="timeout")
+    elif child.exitcode != 0:           # e.g. a section where an equation vanishes identically
+        row.update(polyhedral=None, seconds=0.0, failure="error")
     else:
         found, seconds = queue.get()
         row.update(polyhedral=found["paths"], seconds=seconds,
@@ -85,7 +88,7 @@ def main() -> None:
                                           [v for v in g if v != str(x0)]])]
             for label, sys_, groups in rows:
                 r = counts(sys_, groups, args.timeout)
-                poly = "timeout" if r["polyhedral"] is None else str(r["polyhedral"])
+                poly = r["failure"] if r["polyhedral"] is None else str(r["polyhedral"])
                 bkk = "" if r["polyhedral"] is None else str(r["bkk"])
                 print(f"{name:14} {kind:17} {label:9} {r['total_degree']:9d} {r['groups']:8d} {r['best']:8d} "
                       f"{bkk:>7} {poly:>7} {r['seconds']:8.2f}  {r['auto']}", flush=True)
