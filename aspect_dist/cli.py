@@ -90,9 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
     events.add_argument("--kinds", default=None,
                         help="the event curves to trace, comma separated (default all: parabolic, flecnodal, "
                         "tangent_crossing, cusp_crossing, triple_point)")
-    events.add_argument("--critical", choices=("sampled", "solve"), default="sampled",
+    events.add_argument("--critical", choices=("sampled", "exact", "solve"), default="sampled",
                         help="find the critical points of each event curve from slices (default) or by "
-                        "solving the critical system (exact, much slower for tangent crossings)")
+                        "solving the critical system (exact, with sections moved from witness sets; much "
+                        "slower for tangent crossings; 'solve' is its earlier name)")
     events.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves run")
     events.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
     events.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
@@ -107,7 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
     graph.add_argument("--transparent", action="store_true", help="keep the occluded events (a transparent object)")
     graph.add_argument("--kinds", default=None, help="the event curves to trace (default all)")
-    graph.add_argument("--critical", choices=("sampled", "solve"), default="sampled",
+    graph.add_argument("--critical", choices=("sampled", "exact", "solve"), default="sampled",
                        help="how the event curves' critical points are found (see events)")
     graph.add_argument("--events", metavar="FILE", default=None,
                        help="reuse the events of an earlier run (its events.json or aspect_graph.json)")
@@ -247,16 +248,17 @@ def _events(args) -> int:
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
     out = _output_directory(args.out)
     started = time.perf_counter()
+    stats: dict = {}
     return _on_executor(args, lambda ex: _write_events(args, out, surface, started, visual_events(
-        surface, kinds=kinds, critical=args.critical, executor=ex, seed=args.seed,
-        report=lambda line: print(line, file=sys.stderr, flush=True))))
+        surface, kinds=kinds, critical=args.critical, executor=ex, seed=args.seed, stats=stats,
+        report=lambda line: print(line, file=sys.stderr, flush=True)), stats))
 
 
-def _write_events(args, out: Path, surface, started: float, events) -> int:
+def _write_events(args, out: Path, surface, started: float, events, stats) -> int:
     from .figures import events_figure
-    from .visual_events import events_to_json
+    from .visual_events import completeness, events_to_json
 
-    (out / "events.json").write_text(events_to_json(surface, events) + "\n")
+    (out / "events.json").write_text(events_to_json(surface, events, completeness(stats, args.critical)) + "\n")
     figure = events_figure(surface, events, out / "events.png")
     counts: dict = {}
     for e in events:
@@ -277,16 +279,18 @@ def _output_directory(text: str) -> Path:
 
 def _graph(args) -> int:
     from .graph import aspect_graph
+    from .plain import read_json
     from .visual_events import load_events
 
     surface = load_surface(args.surface, None, args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
     events = None if args.events is None else load_events(args.events)
+    complete = None if args.events is None else read_json(args.events, "events").get("completeness")
     out = _output_directory(args.out)
     started = time.perf_counter()
     return _on_executor(args, lambda ex: _write_graph(args, out, surface, started, aspect_graph(
         surface, opaque=not args.transparent, executor=ex, seed=args.seed, kinds=kinds, critical=args.critical,
-        events=events, report=lambda line: print(line, file=sys.stderr, flush=True))))
+        events=events, completeness=complete, report=lambda line: print(line, file=sys.stderr, flush=True))))
 
 
 def _write_graph(args, out: Path, surface, started: float, graph) -> int:

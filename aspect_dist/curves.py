@@ -13,9 +13,14 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
 3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
    parameter homotopies from one generic complex slice (``c`` is the parameter).
 
+In an exact trace the generic section ``X_j = c*`` is the witness set of ``X_j``'s variable
+group moved there (:mod:`.witness`: one solve per group and trace, proved complete by the
+trace test); a sampled one solves it from scratch.
+
 Each family of sections — the slices, the faces ``X_j = lo_j, hi_j``, the seed sections — is
 one sweep: every start solution moved to every value, one batch of tasks on the executor
-(:func:`aspect_dist.solve.sweep`), not one solve per value.
+(:func:`aspect_dist.solve.sweep`), not one solve per value.  Every real point of a section and
+every critical point is certified (:mod:`.certify`); those that are not are counted as such.
 4. *Marching* (:mod:`.marching`): from each real midpoint sample towards both ends of its
    interval, tracking the slice's parameter homotopy along real ``c`` (the predictor–corrector of
    eqs. 20–21, here RK4 and Newton), the branches one batch of tasks; each branch ends on the
@@ -31,6 +36,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import sympy
 
+from .certify import certify, with_hyperplane
 from .curve_graph import CurveGraph
 from .errors import InvalidInputError
 from .execution import Batch, run_on
@@ -38,6 +44,7 @@ from .marching import MARCH, MARCH_FRACTIONS, march_plan
 from .polynomial import PolynomialSystem
 from .solve import solve, sweep
 from .start_systems import bezout_number
+from .witness import WitnessSet, distinct_rows
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
@@ -81,13 +88,16 @@ def _distinct(X: np.ndarray, lo, hi) -> np.ndarray:
 class CurveTracer:
     """The sweep of one curve: its systems, solved on the given executor with the given seed."""
 
-    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, executor, seed: int, groups=None, faces=None):
+    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, executor, seed: int, groups=None, faces=None,
+                 use_witness: bool = True):
         self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
         self.groups = groups            # variable groups (names), or None for total-degree starts
         self.faces = range(system.n_variables) if faces is None else faces
         self.compiled = system.compile()
         self.executor, self.seed = executor, seed
-        self.paths = 0              # paths tracked by the solves so far
+        self.use_witness = use_witness  # generic sections moved from witness sets (else solved)
+        self.solve_paths = 0        # paths tracked by the critical systems' and direct sections' solves
+        self.section_paths = 0      # paths of the sections moved along their coordinate
         self.branches = 0           # branches marched so far
         others = [v for j, v in enumerate(system.variables) if j != sweep]
         self.others = others
@@ -96,8 +106,17 @@ class CurveTracer:
                                              parameters=[system.variables[sweep]])
         self._generic: dict = {}    # j -> (system, c*, finite solutions of the generic section X_j = c*)
         self._locks = {j: threading.Lock() for j in range(system.n_variables)}
+        names = system.variable_names
+        self.group_indices = [[names.index(v) for v in g] for g in (groups or [names])]
+        self.group_of = {j: k for k, g in enumerate(self.group_indices) for j in g}
+        self._witness: dict[int, WitnessSet] = {}   # variable group -> its witness set
+        self._group_locks = {k: threading.Lock() for k in range(len(self.group_indices))}
         self._count = threading.Lock()
         self._critical_compiled = None
+        self.critical_exact = False     # critical points from the critical system, no path lost
+        self.certified = 0
+        self._uncertified: list = []    # (point, whether a critical point) not certified
+        self._certified_critical = np.zeros((0, system.n_variables))
 
     def critical_system(self) -> tuple[PolynomialSystem, list[str]]:
         """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``."""
@@ -114,9 +133,53 @@ class CurveTracer:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
         system, vs = self.critical_system()
         result = self._solve(system, **self._start(extra=vs))
+        self.critical_exact = result.n_failed == 0
         return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
 
-    def path_estimate(self, critical: str = "solve") -> int:
+    def certify(self, points: np.ndarray, j: int | None = None, c: float | None = None) -> np.ndarray:
+        """Which real ``points`` are certified (:mod:`.certify`): as zeros of the curve's
+        equations and ``X_j = c``, or (without ``j``) of the critical system, their null vector
+        ``v`` computed; the counts join the trace's."""
+        if not len(points):
+            return np.zeros(0, dtype=bool)
+        if j is None:
+            if self._critical_compiled is None:
+                self._critical_compiled = self.critical_system()[0].compile()
+            compiled = self._critical_compiled
+            nowhere = np.full(compiled.n_variables, np.nan)      # no null vector: not certified
+            Y = np.array([y if y is not None else nowhere for y in map(self._with_null_vector, points)])
+        else:
+            compiled, Y = with_hyperplane(self.compiled, j, c), points
+        proved = certify(compiled, Y)
+        with self._count:
+            if j is None:
+                self._certified_critical = np.concatenate([self._certified_critical, points[proved]])
+            self.certified += int(proved.sum())
+            self._uncertified.extend((p, j is None) for p in points[~proved])
+        return proved
+
+    def certificates(self) -> tuple[int, np.ndarray]:
+        """The points certified, and those not: a section point that is a certified critical
+        point counts as certified (the section is tangent to the curve there, so the point is
+        a double root of the section, and the critical point's certificate is its own)."""
+        size = float(np.abs(self.hi - self.lo).max())
+        certified, left = self.certified, []
+        for p, critical in self._uncertified:
+            distance = np.abs(self._certified_critical - p).max(axis=1).min(initial=np.inf)
+            if not critical and distance < MERGE_TOL * size:
+                certified += 1
+            else:
+                left.append(p)
+        return certified, np.array(left).reshape(-1, self.system.n_variables)
+
+    def _with_null_vector(self, p: np.ndarray):
+        """``(p, v)`` with ``J_0(p) v = 0``, ``a · v = 1``, or None where ``a · v = 0``."""
+        _, J = self.compiled.evaluate(p[None].astype(np.complex128))
+        v = np.linalg.svd(np.delete(J[0].real, self.sweep, axis=1))[2][-1]
+        a = self._critical_a
+        return None if abs(a @ v) < 1e-12 else np.concatenate([p, v / (a @ v)])
+
+    def path_estimate(self, critical: str = "exact") -> int:
         """Start paths of the critical (or, when ``critical="sampled"``, the seed sections'),
         face and generic slice solves under the curve's multi-homogeneous groups (the parameter
         homotopies then take one path per finite solution of a generic hyperplane section).
@@ -138,7 +201,7 @@ class CurveTracer:
             plane = [[int(j in g) for g in groups]]
             return bezout_number(np.vstack([self.system.multidegrees(groups), plane]), [len(g) for g in groups])
 
-        if critical == "solve":
+        if critical != "sampled":
             system, vs = self.critical_system()
             first = paths(system, vs)
         else:                   # the critical system is not built: its sympy Jacobian costs seconds
@@ -163,8 +226,13 @@ class CurveTracer:
     def _solve(self, system, **kwargs):
         result = solve(system, executor=self.executor, seed=self.seed, **kwargs)
         with self._count:
-            self.paths += result.n_paths
+            self.solve_paths += result.n_paths
         return result
+
+    @property
+    def paths(self) -> int:
+        """Paths tracked so far: the solves', the witness sets' and the sections'."""
+        return self.solve_paths + self.section_paths + sum(w.paths for w in self._witness.values())
 
     def together(self, *calls) -> list:
         """The values of ``calls`` (functions of no argument): independent solves, run
@@ -174,12 +242,34 @@ class CurveTracer:
         with ThreadPoolExecutor(len(calls)) as pool:
             return [f.result() for f in [pool.submit(call) for call in calls]]
 
+    def witness(self, j: int) -> WitnessSet:
+        """The witness set of ``X_j``'s variable group (:mod:`.witness`), solved once per trace
+        (its hyperplane drawn from the seed and the group alone)."""
+        k = self.group_of[j]
+        with self._group_locks[k]:
+            if k not in self._witness:
+                self._witness[k] = WitnessSet(self.expressions, self.system.variables, self.group_indices[k],
+                                              executor=self.executor, seed=self.seed, groups=self.groups)
+            return self._witness[k]
+
+    @property
+    def witness_sets(self) -> dict:
+        """The witness sets solved so far, by their group's variables."""
+        names = self.system.variable_names
+        return {",".join(names[j] for j in self.group_indices[k]): w for k, w in sorted(self._witness.items())}
+
     def _generic_section(self, j: int):
         """``(system, c*, start)``: the section ``X_j = c*`` of the curve at a generic complex
         ``c*`` (drawn from the seed and ``j`` alone, so that the order the sections are asked
-        for does not matter), solved once and kept for every section of ``X_j`` the trace needs.
-        Each coordinate has its own generic section: a section is only ever moved along its
-        own coordinate, never to a hyperplane of another coordinate."""
+        for does not matter), kept for every section of ``X_j`` the trace needs.  It is the
+        witness set of ``X_j``'s group moved onto ``X_j = c*`` — every finite point of that
+        section, since the hyperplane ``X_j = c*`` belongs to the group's family — and a
+        section of ``X_j`` is then only ever moved along ``X_j``, a short move with one path
+        per finite point.  Moving a coordinate's section to a hyperplane of another coordinate
+        would miss the points that come in from infinity there (see :mod:`.witness`).  Where
+        the witness set is not proved complete, or a path of that move failed, the section is
+        also solved from scratch, and the two are joined; without ``use_witness`` (a sampled
+        trace, which proves nothing) it is only solved from scratch."""
         with self._locks[j]:
             if j not in self._generic:
                 x = self.system.variables[j]
@@ -188,8 +278,17 @@ class CurveTracer:
                           PolynomialSystem(self.expressions, variables=others, parameters=[x]))
                 rng = np.random.default_rng([self.seed, j])
                 c_star = complex(rng.normal(), rng.normal())
-                start = self._solve(system, parameters=[c_star], **self._start(without=str(x)))
-                self._generic[j] = (system, c_star, start.solutions(only_nonsingular=True))
+                Y, complete = np.zeros((0, len(others)), complex), False
+                if self.use_witness:
+                    W = self.witness(j)
+                    plane = np.r_[np.eye(len(W.group))[W.group.index(j)], c_star]
+                    with self._group_locks[self.group_of[j]]:
+                        Y = np.delete(W.moved(W.points, W.hyperplane, [plane], only_nonsingular=True)[0], j, axis=1)
+                        complete = W.complete and not W.lost
+                if not complete:
+                    again = self._solve(system, parameters=[c_star], **self._start(without=str(x)))
+                    Y = distinct_rows(np.concatenate([Y, again.solutions(only_nonsingular=True)]))
+                self._generic[j] = (system, c_star, Y)
             return self._generic[j]
 
     def _sweep(self, system, start, c_star: complex, values) -> list[np.ndarray]:
@@ -198,7 +297,7 @@ class CurveTracer:
             return [np.zeros((0, system.n_variables), complex) for _ in values]
         moved = sweep(system, start, [c_star], [[v] for v in values], executor=self.executor, seed=self.seed)
         with self._count:
-            self.paths += sum(r.n_paths for r in moved)
+            self.section_paths += sum(r.n_paths for r in moved)
         return [r.solutions() for r in moved]
 
     def sections(self, j: int, values) -> list[np.ndarray]:
@@ -208,17 +307,24 @@ class CurveTracer:
         x = self.system.variables[j]
         others = [v for k, v in enumerate(self.system.variables) if k != j]
         if any(not (e.free_symbols & set(others)) for e in self.expressions):
-            return [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
-                                                              variables=self.system.variables),
-                                             **self._start()).solutions(), self.lo, self.hi) for c in values]
+            found = [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
+                                                               variables=self.system.variables),
+                                              **self._start()).solutions(), self.lo, self.hi) for c in values]
+            for c, X in zip(values, found):
+                self.certify(X, j, float(c))
+            return found
         return self._moved_section(j, values)
 
     def _moved_section(self, j: int, values) -> list[np.ndarray]:
         """Real points of ``Γ ∩ {X_j = c}`` in the box for each value, from the generic section
         of ``X_j`` moved to each (one sweep)."""
         system, c_star, start = self._generic_section(j)
-        moved = self._sweep(system, start, c_star, [float(c) for c in values])
-        return [_real_points(np.insert(Y, j, c, axis=1), self.lo, self.hi) for c, Y in zip(values, moved)]
+        values = [float(c) for c in values]
+        moved = self._sweep(system, start, c_star, values)
+        found = [_real_points(np.insert(Y, j, c, axis=1), self.lo, self.hi) for c, Y in zip(values, moved)]
+        for c, X in zip(values, found):
+            self.certify(X, j, c)
+        return found
 
     def box_points(self) -> np.ndarray:
         """Real points where the curve meets a face of the box (step 2), every face variable's
@@ -308,7 +414,7 @@ class CurveTracer:
         return x.real
 
 
-def path_estimate(equations, variables, groups=None, faces=None, direction=None, critical: str = "solve") -> int:
+def path_estimate(equations, variables, groups=None, faces=None, direction=None, critical: str = "exact") -> int:
     """How many start paths :func:`trace_curve` will track before the slices' parameter
     homotopies (same arguments; a box is not needed)."""
     system = PolynomialSystem(equations, variables=variables)
@@ -321,7 +427,7 @@ def path_estimate(equations, variables, groups=None, faces=None, direction=None,
     return tracer.path_estimate(critical)
 
 
-def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, critical: str = "solve",
+def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, critical: str = "exact",
                 samples: int = SAMPLED_SLICES, executor=None, backend: str = "serial", workers=None,
                 scheduler: str | None = None, seed: int = 0) -> CurveGraph:
     """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
@@ -335,8 +441,8 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
             the equations have lower degrees in groups of variables; default total degree.
         faces: the variables (names) whose box faces the curve may cross; default all.  Leave
             out those the curve is known to stay strictly inside (saves their solves).
-        critical: how the critical points are found: ``"solve"`` — every solution of the
-            critical system (step 1; exact); ``"sampled"`` — from ``samples + 1`` evenly spaced
+        critical: how the critical points are found: ``"exact"`` (or ``"solve"``) — every
+            solution of the critical system (step 1); ``"sampled"`` — from ``samples + 1`` evenly spaced
             slices and :data:`SEED_SLICES` slices in each other variable of the sweep
             variable's group (:meth:`CurveTracer.sampled_critical_points`), without the
             critical system's start paths, missing only components narrower than
@@ -375,25 +481,35 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         if unknown:
             raise InvalidInputError(f"faces: {', '.join(unknown)} not among the variables {', '.join(names)}")
         face_indices = [names.index(str(v)) for v in faces]
-    if critical not in ("solve", "sampled"):
-        raise InvalidInputError(f"critical: expected 'solve' or 'sampled', got {critical!r}")
+    if critical not in ("exact", "solve", "sampled"):
+        raise InvalidInputError(f"critical: expected 'exact', 'solve' or 'sampled', got {critical!r}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
         raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
     def work(ex):
-        tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices)
-        if critical == "solve":
+        tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices, use_witness=critical != "sampled")
+        if critical != "sampled":
             critical_points = tracer.critical_points
         else:
             def critical_points():
                 return tracer.sampled_critical_points(int(samples), tracer.seed_variables())
         found, boundary = tracer.together(critical_points, tracer.box_points)
+        tracer.certify(found)
         breaks = np.concatenate([found[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))
         breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
         mids = (breaks[:-1] + breaks[1:]) / 2
         at = tracer.slices(np.concatenate([breaks, mids]))
         graph = CurveGraph.assemble(tracer, names, breaks, at[:len(breaks)], mids, at[len(breaks):], found, boundary)
-        graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found)}
+        certified, uncertified = tracer.certificates()
+        witness = {g: {"degree": w.degree, "paths": w.paths, "trace_defect": w.defect, "complete": w.complete}
+                   for g, w in tracer.witness_sets.items()}
+        sections_complete = bool(witness) and all(w["complete"] for w in witness.values())
+        graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found),
+                       "critical": "sampled" if critical == "sampled" else "exact", "witness_sets": witness,
+                       "sections_proved_complete": sections_complete,
+                       "proved_complete": tracer.critical_exact and sections_complete,
+                       "certified_points": certified, "uncertified_points": len(uncertified)}
+        graph.uncertified_points = uncertified
         return graph
 
     return run_on(work, executor, backend, workers, scheduler)

@@ -55,10 +55,15 @@ class AspectGraph:
         boundaries: ``(polyline, kind)``, the curve pieces the regions are bounded by.
         seed: the seed of the decomposition.
         timings: seconds spent in each step.
+        completeness: how complete and how certified the traces were
+            (:func:`~aspect_dist.visual_events.completeness`), or None where the events came
+            from elsewhere without it.
     """
 
-    def __init__(self, surface: dict, opaque: bool, regions, edges, events, boundaries, seed: int, timings=None):
+    def __init__(self, surface: dict, opaque: bool, regions, edges, events, boundaries, seed: int, timings=None,
+                 completeness=None):
         self.surface, self.opaque = surface, opaque
+        self.completeness = completeness
         self.regions, self.edges, self.events = regions, edges, events
         self.boundaries, self.seed = boundaries, seed
         self.timings = timings or {}
@@ -88,7 +93,8 @@ class AspectGraph:
                 "events": [{k: e[k] for k in ("kind", "view_curve", "surface_curve", "contact_curves")}
                            for e in events],
                 "boundaries": [{"event": k, "view_curve": np.asarray(b).tolist()} for b, k in self.boundaries],
-                "seed": self.seed, "timings": self.timings}
+                "seed": self.seed, "timings": self.timings,
+                **({} if self.completeness is None else {"completeness": self.completeness})}
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), allow_nan=False)
@@ -128,7 +134,7 @@ class AspectGraph:
             boundaries = [(np.array(b["view_curve"], dtype=float).reshape(-1, 3), str(b["event"]))
                           for b in d["boundaries"]]
             return cls(d["surface"], bool(d["opaque"]), regions, edges, d["events"], boundaries, int(d["seed"]),
-                       d.get("timings"))
+                       d.get("timings"), d.get("completeness"))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise InvalidInputError(f"graph: {str(path)!r} is not an aspect graph written by aspect-dist "
                                     f"(missing or malformed {exc})") from None
@@ -141,7 +147,7 @@ class AspectGraph:
 
 def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = "serial", workers=None,
                  scheduler: str | None = None, seed: int = 0, kinds=None, critical: str = "sampled", events=None,
-                 report=None) -> AspectGraph:
+                 completeness=None, report=None) -> AspectGraph:
     """The aspect graph of the solid bounded by ``surface`` (an implicit surface).
 
     Args:
@@ -151,7 +157,8 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
             solve, march and region's aspect of the run runs on that one executor.
         kinds, critical: the event curves to trace (default all) and how their critical points
             are found (see :func:`~aspect_dist.visual_events.visual_events`).
-        events: visual events already computed for this surface (then none is traced).
+        events: visual events already computed for this surface (then none is traced), and
+            ``completeness``, their ``completeness`` block if known.
         report: called with one line of text as each step starts and ends.
 
     Raises:
@@ -160,7 +167,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
     from .sphere import decompose_sphere
     from .surfaces import ImplicitSurface
     from .visibility import occlusion_pieces
-    from .visual_events import visual_events
+    from .visual_events import completeness as completeness_of, visual_events
 
     if not isinstance(surface, ImplicitSurface):
         raise InvalidInputError(f"surface: the aspect graph needs an ImplicitSurface, got {type(surface).__name__}")
@@ -169,9 +176,12 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
     def work(ex):
         timings = {}
         started = time.perf_counter()
-        found = events
+        found, complete = events, completeness
         if found is None:
-            found = visual_events(surface, kinds=kinds, critical=critical, seed=seed, report=report, executor=ex)
+            stats = {}
+            found = visual_events(surface, kinds=kinds, critical=critical, seed=seed, report=report, executor=ex,
+                                  stats=stats)
+            complete = completeness_of(stats, critical)
         timings["events"] = time.perf_counter() - started
         say(f"events: {len(found)} arcs in {timings['events']:.1f} s")
 
@@ -198,7 +208,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
             f"in {timings['aspects']:.1f} s")
         regions = [Region(r.id, r.sample_view, float(r.area), a) for r, a in zip(cells.regions, aspects)]
         graph = AspectGraph(surface.to_dict(), bool(opaque), regions, list(cells.edges), found, boundaries, seed,
-                            timings)
+                            timings, complete)
         graph._cells = cells
         return graph
 

@@ -440,12 +440,15 @@ def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=N
     return [settle(g, r) for g, r in zip(groups, redone)], stats
 
 
-def sweep(system, start_solutions, start_parameters, targets, *, executor, seed: int = 0) -> list[SolveResult]:
+def sweep(system, start_solutions, start_parameters, targets, *, executor, seed: int = 0,
+          tracker_options: TrackerOptions | None = None) -> list[SolveResult]:
     """The solutions at ``start_parameters`` moved to each row of ``targets``, as one batch of
-    tasks on ``executor`` (every start to every target); one :class:`SolveResult` per target."""
+    tasks on ``executor`` (every start to every target, with ``tracker_options`` if given);
+    one :class:`SolveResult` per target."""
     targets = np.asarray(targets, dtype=np.complex128).reshape(len(targets), -1)
     system, plan = make_plan(system, seed=seed, start_solutions=start_solutions,
-                             start_parameters=start_parameters, target_parameters=targets[0])
+                             start_parameters=start_parameters, target_parameters=targets[0],
+                             tracker_options=tracker_options)
     groups, stats = track_all(executor, plan, np.arange(plan.n_paths), targets=targets)
     out = []
     for results in groups:

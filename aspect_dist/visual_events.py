@@ -35,6 +35,7 @@ from .parametric import ParametricSurface
 from .polynomial import PolynomialSystem
 from .surfaces import XYZ, ImplicitSurface
 
+CRITICAL_MODES = ("sampled", "exact", "solve")   # "solve" is "exact"'s earlier name
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
 MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
 REFINEMENTS = 4              # rounds of refinement at most
@@ -269,11 +270,14 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
         critical: how each trace finds its critical points (see
             :func:`~aspect_dist.curves.trace_curve`): ``"sampled"`` — from slices, without the
             critical systems' start paths (for a quartic's tangent crossings 55,024 of them,
-            almost all ending at infinity); ``"solve"`` — every root of the critical system.
+            almost all ending at infinity); ``"exact"`` (or ``"solve"``) — every root of the
+            critical system.
         executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every
             solve and march of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
-        stats: a dict to fill: per event curve its ``paths``, ``branches``, ``arcs``, ``seconds``.
+        stats: a dict to fill: per event curve its ``paths``, ``branches``, ``arcs``, ``seconds``,
+            ``critical_points``, ``certified_points``, ``uncertified_points`` (and the points),
+            ``proved_complete`` (see :func:`completeness`).
 
     Raises:
         InvalidInputError: ``surface`` is not a surface, or ``kinds`` names an unknown curve.
@@ -289,8 +293,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     else:
         raise InvalidInputError(f"surface: expected an ImplicitSurface or a ParametricSurface, got "
                                 f"{type(surface).__name__}")
-    if critical not in ("sampled", "solve"):
-        raise InvalidInputError(f"critical: expected 'sampled' or 'solve', got {critical!r}")
+    if critical not in CRITICAL_MODES:
+        raise InvalidInputError(f"critical: expected one of {', '.join(CRITICAL_MODES)}, got {critical!r}")
     unknown = [k for k in names if k not in EVENT_CURVES]
     if unknown:
         raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
@@ -310,10 +314,14 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
                             faces=curve.faces, critical=critical, seed=seed, executor=ex)
         seconds = time.perf_counter() - started
         found = _arc_events(curve, graph, geometry)
-        say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {graph.stats['paths']} paths solved, "
-            f"{graph.stats['branches']} branches marched in {seconds:.1f} s")
+        st = graph.stats
+        say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {st['paths']} paths solved, "
+            f"{st['branches']} branches marched in {seconds:.1f} s; {st['critical_points']} critical points "
+            f"({st['critical']}), {st['certified_points']} points certified, {st['uncertified_points']} not"
+            + "".join(f"\n{name}: uncertified point {np.array2string(p, precision=6)}" for p in graph.uncertified_points))
         if stats is not None:
-            stats[name] = dict(graph.stats, arcs=len(graph.arcs), seconds=seconds)
+            stats[name] = dict(st, arcs=len(graph.arcs), seconds=seconds,
+                               uncertified=graph.uncertified_points.tolist())
         return found
 
     def work(ex):
@@ -327,9 +335,30 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     return run_on(work, executor, backend, workers, scheduler)
 
 
-def events_to_json(surface, events: list[VisualEvent]) -> str:
-    """The ``aspect-dist events`` document: ``{"surface": ..., "events": [...]}``."""
-    return json.dumps({"surface": surface.to_dict(), "events": [e.to_dict() for e in events]}, allow_nan=False)
+def completeness(stats: dict, critical: str) -> dict:
+    """The ``completeness`` block of ``events.json`` and ``aspect_graph.json`` from the
+    :func:`visual_events` ``stats``: how the critical points were found; whether every trace
+    is proved complete — its sections moved from witness sets that passed the trace test
+    (:mod:`.witness`), and its critical system solved with no path lost; how many points
+    were certified (:mod:`.certify`) and how many not; and the same per event curve, with its
+    witness sets (degree, paths, trace test) and the points left uncertified."""
+    curves = {name: {k: st[k] for k in ("critical", "critical_points", "sections_proved_complete", "proved_complete",
+                                         "certified_points", "uncertified_points", "uncertified", "paths",
+                                         "witness_sets")}
+              for name, st in stats.items()}
+    return {"critical_points": "sampled" if critical == "sampled" else "exact",
+            "traces_proved_complete": all(c["proved_complete"] for c in curves.values()),
+            "certified_points": sum(c["certified_points"] for c in curves.values()),
+            "uncertified_points": sum(c["uncertified_points"] for c in curves.values()),
+            "curves": curves}
+
+
+def events_to_json(surface, events: list[VisualEvent], completeness: dict | None = None) -> str:
+    """The ``aspect-dist events`` document: ``{"surface": ..., "events": [...], "completeness": ...}``."""
+    d = {"surface": surface.to_dict(), "events": [e.to_dict() for e in events]}
+    if completeness is not None:
+        d["completeness"] = completeness
+    return json.dumps(d, allow_nan=False)
 
 
 def load_events(path) -> list[VisualEvent]:

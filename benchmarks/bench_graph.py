@@ -8,6 +8,8 @@ every event curve, occlusion, the view sphere's regions, one aspect per region â
 seconds of each step (events, occlusion, cells, aspects), the total, the regions and the distinct
 aspects, and how the run used its one executor: the pools it started and the batches of tasks
 it ran, and the seconds spent inside tasks (the rest of a 1-worker run is the serial part).  One worker is the serial backend (in this process), more are the processes backend.
+Then, per event curve of the last run of each example: the paths tracked, the critical points and
+how they were found, whether the trace is proved complete, and the points certified and not.
 """
 
 from __future__ import annotations
@@ -26,22 +28,32 @@ def main() -> None:
     parser.add_argument("--examples", default="ellipsoid,torus,bean,squash,dimpled")
     parser.add_argument("--workers", default="1,2")
     parser.add_argument("--transparent", action="store_true")
+    parser.add_argument("--critical", default="sampled", choices=("sampled", "exact"))
     args = parser.parse_args()
     solve(PolynomialSystem(["x^2 - 1"]))        # load the compiled kernels first
     steps = ("events", "occlusion", "cells", "aspects")
     print(f"{'example':10} {'workers':>7} " + " ".join(f"{s:>9}" for s in steps)
           + f" {'total s':>8} {'regions':>7} {'aspects':>7} {'pools':>5} {'batches':>7} {'tasks':>6} {'in tasks s':>10}")
+    traces = []
     for name in args.examples.split(","):
         surface = example_surface(name)
         for workers in map(int, args.workers.split(",")):
             backend = "serial" if workers == 1 else "processes"
             started = time.perf_counter()
             with ad.executor(backend, workers=None if workers == 1 else workers) as ex:
-                g = aspect_graph(surface, opaque=not args.transparent, executor=ex)
+                g = aspect_graph(surface, opaque=not args.transparent, executor=ex, critical=args.critical)
             total = time.perf_counter() - started
             keys = {r.aspect.key for r in g.regions}
             print(f"{name:10} {workers:7d} " + " ".join(f"{g.timings[s]:9.1f}" for s in steps)
                   + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d} {ex.pools:5d} {ex.batches:7d} {ex.tasks:6d} {ex.task_seconds:10.1f}", flush=True)
+        traces.append((name, g.completeness))
+    print(f"\n{'example':10} {'curve':17} {'paths':>7} {'critical':>8} {'found by':>8} {'sections':>8} "
+          f"{'proved':>6} {'certified':>9} {'not':>4}")
+    for name, completeness in traces:
+        for curve, c in completeness["curves"].items():
+            print(f"{name:10} {curve:17} {c['paths']:7d} {c['critical_points']:8d} {completeness['critical_points']:>8} "
+                  f"{'complete' if c['sections_proved_complete'] else 'no':>8} {'yes' if c['proved_complete'] else 'no':>6} "
+                  f"{c['certified_points']:9d} {c['uncertified_points']:4d}")
 
 
 if __name__ == "__main__":

@@ -207,7 +207,9 @@ def test_the_same_events_under_mpiexec(menn_events, tmp_path):
                           "--kinds", "parabolic,flecnodal", "--backend", "mpi", "--out", str(out)],
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
-    assert json.loads((out / "events.json").read_text()) == json.loads(reference)
+    written = json.loads((out / "events.json").read_text())
+    assert written.pop("completeness")["critical_points"] == "sampled"
+    assert written == json.loads(reference)
 
 
 def test_events_cli_writes_json_and_figure(tmp_path):
@@ -216,6 +218,11 @@ def test_events_cli_writes_json_and_figure(tmp_path):
     assert run.returncode == 0, run.stderr
     doc = json.loads((tmp_path / "events.json").read_text())
     assert doc["events"] == [] and doc["surface"]["equation"]
+    completeness = doc["completeness"]
+    parabolic = completeness.pop("curves")["parabolic"]
+    assert completeness == {"critical_points": "sampled", "traces_proved_complete": False,
+                            "certified_points": 0, "uncertified_points": 0}
+    assert parabolic["critical_points"] == parabolic["uncertified_points"] == 0 and parabolic["uncertified"] == []
     assert (tmp_path / "events.png").stat().st_size > 10000
     assert "tangent_crossing: none (needs degree >= 4" in run.stderr
 

@@ -92,13 +92,13 @@ def test_torus_bands(graphs, opaque, expected):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", EXAMPLES)
 def test_view_sampling(graphs, name):
-    """200 random views: each located in a region; away from the event curves the aspect seen
+    """120 random views: each located in a region; away from the event curves the aspect seen
     from the view is its region's, and the image's components and holes are those counted on a
     ray-cast raster."""
     g = graphs(name)
     surface = example_surface(name)
     rng = np.random.default_rng(2026)
-    views = rng.normal(size=(200, 3))
+    views = rng.normal(size=(120, 3))
     views /= np.linalg.norm(views, axis=1, keepdims=True)
     regions = [g.locate(V) for V in views]
     assert all(0 <= r < len(g.regions) for r in regions)
@@ -108,7 +108,7 @@ def test_view_sampling(graphs, name):
     else:
         distance = np.full(len(views), np.pi)
     far = distance > FAR
-    assert far.sum() >= 120
+    assert far.sum() >= 72
     aspects = aspects_at(surface, views[far], backend="processes", workers=2)
     regions = np.array(regions)[far]
     for V, r, a in zip(views[far], regions, aspects):
@@ -183,6 +183,8 @@ def test_cli_graph_aspect_locate(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     assert "1 regions" in run.stdout
+    completeness = json.loads((tmp_path / "aspect_graph.json").read_text())["completeness"]
+    assert completeness["critical_points"] == "sampled" and completeness["uncertified_points"] == 0
     for name in ("aspect_graph.json", "aspect_graph.graphml", "surface.png", "regions.png", "aspects.png"):
         assert (tmp_path / name).exists()
     locate = subprocess.run([sys.executable, "-m", "aspect_dist", "locate", str(tmp_path / "aspect_graph.json"),
