@@ -114,6 +114,7 @@ class CurveTracer:
         self._count = threading.Lock()
         self._critical_compiled = None
         self.critical_exact = False     # critical points from the critical system, no path lost
+        self.critical_paths = 0         # paths of that solve
         self.certified = 0
         self._uncertified: list = []    # (point, whether a critical point) not certified
         self._certified_critical = np.zeros((0, system.n_variables))
@@ -134,6 +135,7 @@ class CurveTracer:
         system, vs = self.critical_system()
         result = self._solve(system, **self._start(extra=vs))
         self.critical_exact = result.n_failed == 0
+        self.critical_paths = result.n_paths
         return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
 
     def certify(self, points: np.ndarray, j: int | None = None, c: float | None = None) -> np.ndarray:
@@ -504,7 +506,10 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         witness = {g: {"degree": w.degree, "paths": w.paths, "trace_defect": w.defect, "complete": w.complete}
                    for g, w in tracer.witness_sets.items()}
         sections_complete = bool(witness) and all(w["complete"] for w in witness.values())
+        witness_paths = sum(w["paths"] for w in witness.values())
         graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found),
+                       "paths_by_step": {"critical": tracer.critical_paths, "witness_sets": witness_paths,
+                                         "sections": tracer.paths - tracer.critical_paths - witness_paths},
                        "critical": "sampled" if critical == "sampled" else "exact", "witness_sets": witness,
                        "sections_proved_complete": sections_complete,
                        "proved_complete": tracer.critical_exact and sections_complete,

@@ -344,7 +344,7 @@ def completeness(stats: dict, critical: str) -> dict:
     witness sets (degree, paths, trace test) and the points left uncertified."""
     curves = {name: {k: st[k] for k in ("critical", "critical_points", "sections_proved_complete", "proved_complete",
                                          "certified_points", "uncertified_points", "uncertified", "paths",
-                                         "witness_sets")}
+                                         "paths_by_step", "seconds", "witness_sets")}
               for name, st in stats.items()}
     return {"critical_points": "sampled" if critical == "sampled" else "exact",
             "traces_proved_complete": all(c["proved_complete"] for c in curves.values()),
