@@ -49,6 +49,7 @@ from .witness import WitnessSet, distinct_rows
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
 BOX_TOL = 1e-6         # points this far outside the box (relative to its size) are in it
+TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
 SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
 SEED_SLICES = 8        # slices in each of the sweep variable's group-mates, when sampling
 
@@ -83,6 +84,27 @@ def _distinct(X: np.ndarray, lo, hi) -> np.ndarray:
         if all(np.abs(x - y).max() > MERGE_TOL * size for y in kept):
             kept.append(x)
     return np.array(kept).reshape(-1, len(lo))
+
+
+def _with_critical(X: np.ndarray, c: float, critical: np.ndarray, sweep: int, lo, hi) -> np.ndarray:
+    """The points ``X`` of the breakpoint slice ``X_sweep = c``, with the critical points on it
+    in place of the slice points beside them (within :data:`TANGENT_TOL` of the box).  The
+    slice is tangent to the curve there: each is a double root of the slice, which its
+    parameter homotopy ends only to about the square root of the precision, or loses (two at
+    once, where a symmetry puts two critical points on one slice), while the critical point
+    itself is known, and certified."""
+    on = critical[np.abs(critical[:, sweep] - c) < MERGE_TOL * (hi[sweep] - lo[sweep])]
+    if not len(on):
+        return X
+    size = float(np.abs(hi - lo).max())
+    kept = []           # a singular point may come out of the critical solve as a close cluster
+    for p in on:
+        if all(np.abs(p - q).max() >= TANGENT_TOL * size for q in kept):
+            kept.append(p)
+    beside = np.zeros(len(X), dtype=bool)
+    for p in kept:
+        beside |= np.abs(X - p).max(axis=1) < TANGENT_TOL * size
+    return np.concatenate([X[~beside], np.array(kept)])
 
 
 class CurveTracer:
@@ -501,7 +523,8 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
         mids = (breaks[:-1] + breaks[1:]) / 2
         at = tracer.slices(np.concatenate([breaks, mids]))
-        graph = CurveGraph.assemble(tracer, names, breaks, at[:len(breaks)], mids, at[len(breaks):], found, boundary)
+        at_breaks = [_with_critical(X, c, found, sweep, lo, hi) for c, X in zip(breaks, at[:len(breaks)])]
+        graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at[len(breaks):], found, boundary)
         certified, uncertified = tracer.certificates()
         witness = {g: {"degree": w.degree, "paths": w.paths, "trace_defect": w.defect, "complete": w.complete}
                    for g, w in tracer.witness_sets.items()}

@@ -84,3 +84,14 @@ def test_many_views_on_backends(torus):
 def test_bad_views(torus, view, message):
     with pytest.raises(InvalidInputError, match=f"view: .*{message}"):
         aspect_at(torus, view)
+
+
+def test_a_slice_through_two_critical_points_at_once():
+    # seen from 20° off its axis, the peanut's contour generator has two critical points of x
+    # at x = ±0.72 on one slice each (mirror images in z): the slices' double roots there were
+    # lost, and the march that reached them found no slice point; the certified critical
+    # points now stand in for them
+    surface = example_surface("peanut")
+    V = np.array([0.00439487, -0.33479027, -0.94228242])
+    a = aspect_at(surface, V)
+    assert (a.components, a.holes) == raster_topology(surface, V)
