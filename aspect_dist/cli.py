@@ -305,6 +305,10 @@ def _write_graph(args, out: Path, surface, started: float, graph) -> int:
     print(f"{surface.name} ({'opaque' if graph.opaque else 'transparent'}): {len(graph.regions)} regions, "
           f"{len(keys)} distinct aspects, {len(graph.edges)} adjacencies in {time.perf_counter() - started:.1f} s "
           f"({timings}); wrote {', '.join(str(p) for p in written)}")
+    c = graph.completeness
+    if c is not None:
+        print(f"critical points {c['critical_points']}, traces {'' if c['traces_proved_complete'] else 'not '}"
+              f"proved complete, {c['certified_points']} points certified, {c['uncertified_points']} not")
     return 0
 
 

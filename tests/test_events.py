@@ -227,6 +227,18 @@ def test_events_cli_writes_json_and_figure(tmp_path):
     assert "tangent_crossing: none (needs degree >= 4" in run.stderr
 
 
+def test_exact_events_are_proved_complete_and_certified(tmp_path):
+    run = subprocess.run([sys.executable, "-m", "aspect_dist", "events", "menn", "--kinds", "parabolic,flecnodal",
+                          "--critical", "exact", "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    completeness = json.loads((tmp_path / "events.json").read_text())["completeness"]
+    assert completeness["critical_points"] == "exact" and completeness["traces_proved_complete"]
+    assert completeness["uncertified_points"] == 0 and completeness["certified_points"] > 0
+    for curve in completeness["curves"].values():
+        assert curve["sections_proved_complete"] and all(w["complete"] for w in curve["witness_sets"].values())
+    assert "(exact)" in run.stderr
+
+
 @pytest.mark.parametrize("args, message", [
     (["x**2+y**2-z**2", "--box", "-1", "1"], "singular at (0, 0, 0)"),
     (["z-x**2-y**2"], "is unbounded"),
