@@ -44,7 +44,7 @@ from .marching import MARCH, MARCH_FRACTIONS, march_plan
 from .polynomial import PolynomialSystem
 from .solve import solve, sweep
 from .start_systems import bezout_number
-from .witness import WitnessSet, distinct_rows
+from .witness import CURVE_TRACKING, WitnessSet, distinct_rows
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
 MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
@@ -155,7 +155,7 @@ class CurveTracer:
     def critical_points(self) -> np.ndarray:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
         system, vs = self.critical_system()
-        result = self._solve(system, **self._start(extra=vs))
+        result = self._solve(system, tracker_options=CURVE_TRACKING, **self._start(extra=vs))
         self.critical_exact = result.n_failed == 0
         self.critical_paths = result.n_paths
         return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)

@@ -41,8 +41,9 @@ SAME_TOL = 1e-6         # relative distance below which two points are one (ill-
                         # known to about 1e-16 times their condition number, up to 1e9)
 # Newton's steps on event curves stop near 1e-9 of |X|: a degree-10 equation (the parabolic one)
 # evaluated at |X| ~ 7 has a rounding error of ~1e-6, and complex points near a quartic's circle
-# at infinity have condition numbers of 1e5 to 1e9; the default 1e-10 stalls such paths.
-MOVES = TrackerOptions(corrector_tol=1e-9)
+# at infinity have condition numbers of 1e5 to 1e9; the default 1e-10 stalls such paths.  The
+# bean's parabolic critical system loses 32 of its 480 paths with it, 13 at 1e-9, none at 1e-8.
+CURVE_TRACKING = TrackerOptions(corrector_tol=1e-8)
 TRACE_STEPS = (0.01, 0.02)  # the pencil's offsets t, times the witness points' size: small, so that no path is lost
 
 
@@ -91,7 +92,8 @@ class WitnessSet:
         rng = np.random.default_rng([seed, 211, *group])
         self.hyperplane = rng.normal(size=len(group) + 1) + 1j * rng.normal(size=len(group) + 1)
         start = dict(start_system="auto", variable_groups=groups) if groups else dict(start_system="auto")
-        result = solve(self.system, parameters=self.hyperplane, executor=executor, seed=seed, **start)
+        result = solve(self.system, parameters=self.hyperplane, executor=executor, seed=seed,
+                       tracker_options=CURVE_TRACKING, **start)
         self.paths = result.n_paths
         self.points = result.solutions(only_nonsingular=True)
         self.defect = self._trace_test()
@@ -112,7 +114,7 @@ class WitnessSet:
         if not len(points):
             return [np.zeros((0, len(self.variables)), complex) for _ in targets]
         results = sweep(self.system, points, start, targets, executor=self.executor, seed=self.seed,
-                        tracker_options=MOVES)
+                        tracker_options=CURVE_TRACKING)
         self.paths += sum(r.n_paths for r in results)
         self.lost = sum(r.n_failed for r in results)
         return [r.solutions(only_nonsingular) for r in results]
