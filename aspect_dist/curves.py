@@ -92,7 +92,7 @@ def _with_critical(X: np.ndarray, c: float, critical: np.ndarray, sweep: int, lo
     slice is tangent to the curve there: each is a double root of the slice, which its
     parameter homotopy ends only to about the square root of the precision, or loses (two at
     once, where a symmetry puts two critical points on one slice), while the critical point
-    itself is known, and certified."""
+    itself is known (and certified where it is regular)."""
     on = critical[np.abs(critical[:, sweep] - c) < MERGE_TOL * (hi[sweep] - lo[sweep])]
     if not len(on):
         return X

@@ -17,8 +17,8 @@ def _witness(equations, variables, group, groups=None):
 def test_the_witness_set_of_two_quadrics_has_degree_four_and_passes_the_trace_test():
     W = _witness([x**2 + y**2 + z**2 - 4, x * y - 1], [x, y, z], [0, 1, 2])
     assert W.degree == 4 and W.complete and W.defect < TRACE_TOL
-    F, _ = PolynomialValues([x**2 + y**2 + z**2 - 4, x * y - 1], [x, y, z])(W.points)
-    assert np.abs(F).max() < 1e-10
+    curve = ad.PolynomialSystem([x**2 + y**2 + z**2 - 4, x * y - 1], variables=[x, y, z]).compile()
+    assert np.abs(curve.evaluate(W.points)[0]).max() < 1e-10
 
 
 def test_the_trace_test_rejects_a_set_with_a_point_missing():
@@ -39,10 +39,3 @@ def test_each_group_has_its_own_degree():
     assert _witness(equations, variables, [0, 1], groups).degree == 2
     assert _witness(equations, variables, [2], groups).degree == 2
 
-
-class PolynomialValues:
-    def __init__(self, equations, variables):
-        self.compiled = ad.PolynomialSystem(equations, variables=variables).compile()
-
-    def __call__(self, X):
-        return self.compiled.evaluate(np.asarray(X, dtype=complex))
