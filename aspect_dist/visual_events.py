@@ -347,7 +347,7 @@ def completeness(stats: dict, critical: str) -> dict:
                                          "paths_by_step", "seconds", "witness_sets")}
               for name, st in stats.items()}
     return {"critical_points": "sampled" if critical == "sampled" else "exact",
-            "traces_proved_complete": all(c["proved_complete"] for c in curves.values()),
+            "traces_proved_complete": critical != "sampled" and all(c["proved_complete"] for c in curves.values()),
             "certified_points": sum(c["certified_points"] for c in curves.values()),
             "uncertified_points": sum(c["uncertified_points"] for c in curves.values()),
             "curves": curves}
