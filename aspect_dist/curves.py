@@ -52,6 +52,7 @@ BOX_TOL = 1e-6         # points this far outside the box (relative to its size) 
 TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
 SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
 SEED_SLICES = 8        # slices in each of the sweep variable's group-mates, when sampling
+CRITICAL_MODES = ("exact", "solve", "sampled")   # "solve" is "exact"'s earlier name
 
 
 def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -134,7 +135,8 @@ class CurveTracer:
         self._witness: dict[int, WitnessSet] = {}   # variable group -> its witness set
         self._group_locks = {k: threading.Lock() for k in range(len(self.group_indices))}
         self._count = threading.Lock()
-        self._critical_compiled = None
+        self._critical = self._critical_compiled = None
+        self._critical_lock = threading.RLock()
         self.critical_exact = False     # critical points from the critical system, no path lost
         self.critical_paths = 0         # paths of that solve
         self.certified = 0
@@ -142,15 +144,28 @@ class CurveTracer:
         self._certified_critical = np.zeros((0, system.n_variables))
 
     def critical_system(self) -> tuple[PolynomialSystem, list[str]]:
-        """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``."""
-        n = self.system.n_equations
-        vs = sympy.symbols(f"_v0:{n}")
-        P = self.expressions
-        J = [[sympy.diff(p, x) for x in self.others] for p in P]
-        a = self._critical_a = np.random.default_rng(self.seed).normal(size=n)
-        eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
-        eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
-        return PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)), [str(v) for v in vs]
+        """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``, built once per
+        trace (the sympy Jacobian of a multilocal event's equations costs seconds)."""
+        with self._critical_lock:
+            if self._critical is None:
+                n = self.system.n_equations
+                vs = sympy.symbols(f"_v0:{n}")
+                P = self.expressions
+                J = [[sympy.diff(p, x) for x in self.others] for p in P]
+                a = self._critical_a = np.random.default_rng(self.seed).normal(size=n)
+                eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
+                eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
+                self._critical = (PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)),
+                                  [str(v) for v in vs])
+            return self._critical
+
+    @property
+    def critical_compiled(self):
+        """:meth:`critical_system`, compiled once."""
+        with self._critical_lock:
+            if self._critical_compiled is None:
+                self._critical_compiled = self.critical_system()[0].compile()
+            return self._critical_compiled
 
     def critical_points(self) -> np.ndarray:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
@@ -167,9 +182,7 @@ class CurveTracer:
         if not len(points):
             return np.zeros(0, dtype=bool)
         if j is None:
-            if self._critical_compiled is None:
-                self._critical_compiled = self.critical_system()[0].compile()
-            compiled = self._critical_compiled
+            compiled = self.critical_compiled
             nowhere = np.full(compiled.n_variables, np.nan)      # no null vector: not certified
             Y = np.array([y if y is not None else nowhere for y in map(self._with_null_vector, points)])
         else:
@@ -200,6 +213,7 @@ class CurveTracer:
         """``(p, v)`` with ``J_0(p) v = 0``, ``a · v = 1``, or None where ``a · v = 0``."""
         _, J = self.compiled.evaluate(p[None].astype(np.complex128))
         v = np.linalg.svd(np.delete(J[0].real, self.sweep, axis=1))[2][-1]
+        self.critical_system()              # draws a
         a = self._critical_a
         return None if abs(a @ v) < 1e-12 else np.concatenate([p, v / (a @ v)])
 
@@ -306,9 +320,8 @@ class CurveTracer:
                 if self.use_witness:
                     W = self.witness(j)
                     plane = np.r_[np.eye(len(W.group))[W.group.index(j)], c_star]
-                    with self._group_locks[self.group_of[j]]:
-                        Y = np.delete(W.moved(W.points, W.hyperplane, [plane], only_nonsingular=True)[0], j, axis=1)
-                        complete = W.complete and not W.lost
+                    (Y,), lost = W.moved(W.points, W.hyperplane, [plane], only_nonsingular=True)
+                    Y, complete = np.delete(Y, j, axis=1), W.complete and not lost
                 if not complete:
                     again = self._solve(system, parameters=[c_star], **self._start(without=str(x)))
                     Y = distinct_rows(np.concatenate([Y, again.solutions(only_nonsingular=True)]))
@@ -413,24 +426,20 @@ class CurveTracer:
 
     def _critical_newton(self, p: np.ndarray):
         """The critical point next to ``p`` (Newton on ``P = 0, J v = 0, a · v = 1``), or None."""
-        if self._critical_compiled is None:
-            self._critical_compiled = self.critical_system()[0].compile()
+        compiled = self.critical_compiled
         n = self.system.n_equations
-        _, J = self.compiled.evaluate(p[None].astype(np.complex128))
-        Jo = np.delete(J[0].real, self.sweep, axis=1)
-        v = np.linalg.svd(Jo)[2][-1]
-        a = self._critical_a
-        if abs(a @ v) < 1e-12:
+        y = self._with_null_vector(p)
+        if y is None:
             return None
-        y = np.concatenate([p, v / (a @ v)]).astype(np.complex128)
+        y = y.astype(np.complex128)
         for _ in range(30):
-            F, Jc = self._critical_compiled.evaluate(y[None])
+            F, Jc = compiled.evaluate(y[None])
             step = np.linalg.lstsq(Jc[0], F[0], rcond=None)[0]
             y = y - step
             if np.abs(step).max() < 1e-13 * (1 + np.abs(y).max()):
                 break
         x = y[:n + 1]
-        F, _ = self._critical_compiled.evaluate(y[None])
+        F, _ = compiled.evaluate(y[None])
         if np.abs(F).max() > 1e-8 * (1 + np.abs(y).max()) or np.abs(x.imag).max() > REAL_TOL * (1 + np.abs(x).max()):
             return None
         if np.abs(x.real - p).max() > 0.05 * float(np.abs(self.hi - self.lo).max()):
@@ -505,8 +514,8 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         if unknown:
             raise InvalidInputError(f"faces: {', '.join(unknown)} not among the variables {', '.join(names)}")
         face_indices = [names.index(str(v)) for v in faces]
-    if critical not in ("exact", "solve", "sampled"):
-        raise InvalidInputError(f"critical: expected 'exact', 'solve' or 'sampled', got {critical!r}")
+    if critical not in CRITICAL_MODES:
+        raise InvalidInputError(f"critical: expected one of {', '.join(CRITICAL_MODES)}, got {critical!r}")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
         raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
     def work(ex):

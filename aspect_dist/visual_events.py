@@ -35,7 +35,6 @@ from .parametric import ParametricSurface
 from .polynomial import PolynomialSystem
 from .surfaces import XYZ, ImplicitSurface
 
-CRITICAL_MODES = ("sampled", "exact", "solve")   # "solve" is "exact"'s earlier name
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
 MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
 REFINEMENTS = 4              # rounds of refinement at most
@@ -282,7 +281,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     Raises:
         InvalidInputError: ``surface`` is not a surface, or ``kinds`` names an unknown curve.
     """
-    from .curves import path_estimate, trace_curve
+    from .curves import CRITICAL_MODES, path_estimate, trace_curve
 
     if isinstance(surface, ImplicitSurface):
         geometry = _ImplicitGeometry(surface)

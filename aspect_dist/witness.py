@@ -88,7 +88,6 @@ class WitnessSet:
         self.system = PolynomialSystem(list(expressions) + [plane], variables=self.variables,
                                        parameters=list(alphas) + [beta])
         self.executor, self.seed = executor, seed
-        self.lost = 0       # paths that failed in the last move
         rng = np.random.default_rng([seed, 211, *group])
         self.hyperplane = rng.normal(size=len(group) + 1) + 1j * rng.normal(size=len(group) + 1)
         start = dict(start_system="auto", variable_groups=groups) if groups else dict(start_system="auto")
@@ -106,18 +105,16 @@ class WitnessSet:
     def complete(self) -> bool:
         return self.defect < TRACE_TOL
 
-    def moved(self, points, start, targets, only_nonsingular: bool = False) -> list[np.ndarray]:
+    def moved(self, points, start, targets, only_nonsingular: bool = False) -> tuple[list[np.ndarray], int]:
         """``points`` on the hyperplane ``start`` moved to each hyperplane of ``targets`` (one
-        batch): the finite endpoints (only the regular ones if ``only_nonsingular``).  The paths
-        that failed are counted in ``lost``."""
-        self.lost = 0
+        batch): the finite endpoints (only the regular ones if ``only_nonsingular``), and how
+        many paths failed."""
         if not len(points):
-            return [np.zeros((0, len(self.variables)), complex) for _ in targets]
+            return [np.zeros((0, len(self.variables)), complex) for _ in targets], 0
         results = sweep(self.system, points, start, targets, executor=self.executor, seed=self.seed,
                         tracker_options=CURVE_TRACKING)
         self.paths += sum(r.n_paths for r in results)
-        self.lost = sum(r.n_failed for r in results)
-        return [r.solutions(only_nonsingular) for r in results]
+        return [r.solutions(only_nonsingular) for r in results], sum(r.n_failed for r in results)
 
     def _trace_test(self) -> float:
         if not len(self.points):
@@ -125,5 +122,5 @@ class WitnessSet:
         size = 1.0 + float(np.abs(self.points[:, self.group]).max())
         steps = [s * size for s in TRACE_STEPS]
         targets = [self.hyperplane + np.r_[np.zeros(len(self.group)), s] for s in steps]
-        moved = self.moved(self.points, self.hyperplane, targets, only_nonsingular=True)
+        moved, _ = self.moved(self.points, self.hyperplane, targets, only_nonsingular=True)
         return trace_defect([P[:, self.group] for P in [self.points] + moved], steps)

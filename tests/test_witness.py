@@ -27,7 +27,7 @@ def test_the_trace_test_rejects_a_set_with_a_point_missing():
         partial = W.points[1:]
         size = 1 + np.abs(partial).max()
         steps = [s * size for s in TRACE_STEPS]
-        moved = W.moved(partial, W.hyperplane, [W.hyperplane + np.r_[0, 0, 0, s] for s in steps])
+        moved, _ = W.moved(partial, W.hyperplane, [W.hyperplane + np.r_[0, 0, 0, s] for s in steps])
     assert trace_defect([partial] + moved, steps) > 100 * TRACE_TOL
 
 
