@@ -6,7 +6,8 @@ corrector → tracker → endgame → refinement → results → solve (each sol
 executor, :mod:`.execution`; the task kinds in :mod:`.tasks`); then curve tracing (App. C);
 then the surfaces, their visual event systems (App. A, B) and step 1 of the algorithm (Sect. 3.1);
 then occlusion (Sect. 3.2), the view sphere's regions (Sect. 3.3), the aspects (Sect. 3.4) and the
-aspect graph that assembles them.
+aspect graph that assembles them; last the pictures: shaded ray casts (:mod:`.render`), maps of
+the view sphere (:mod:`.view_maps`), the figures and the interactive viewer page.
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
@@ -32,7 +33,7 @@ _LAZY = {
     "trace_curve": "curves", "ImplicitSurface": "surfaces", "SingularSurfaceError": "surfaces",
     "UnboundedSurfaceError": "surfaces", "ParametricSurface": "parametric", "example_surface": "examples", "surface_names": "examples",
     "Aspect": "aspects", "aspect_at": "aspects", "aspects_at": "aspects", "AspectGraph": "graph",
-    "Region": "graph", "aspect_graph": "graph",
+    "Region": "graph", "aspect_graph": "graph", "Renderer": "render", "write_viewer": "viewer",
 }
 
 
@@ -56,5 +57,5 @@ __all__ = [
     "solve", "mixed_volume", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
     "ImplicitSurface", "ParametricSurface", "SingularSurfaceError", "UnboundedSurfaceError", "VisualEvent",
     "visual_events", "example_surface", "surface_names", "Aspect", "aspect_at", "aspects_at", "AspectGraph",
-    "Region", "aspect_graph",
+    "Region", "aspect_graph", "Renderer", "write_viewer",
 ]

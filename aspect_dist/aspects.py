@@ -157,12 +157,12 @@ class ContourGeometry:
     def hidden(self, X: np.ndarray) -> np.ndarray:
         """Whether surface lies between each point of ``X`` and the camera (rays along ``+V``)."""
         V = np.broadcast_to(self.V, X.shape)
-        return np.array([(t < -HIDDEN_TOL * self.size).any() for t in self.rays.hits(X, V)], dtype=bool)
+        return (self.rays.roots(X, V) < -HIDDEN_TOL * self.size).any(axis=1)
 
     def covered(self, X: np.ndarray) -> np.ndarray:
         """Whether the line of sight through each point of ``X`` meets the object."""
         V = np.broadcast_to(self.V, X.shape)
-        return np.array([len(t) > 0 for t in self.rays.hits(X, V)], dtype=bool)
+        return ~np.isnan(self.rays.roots(X, V)).all(axis=1)
 
 
 def _with_cusps(geometry: ContourGeometry, P: np.ndarray):

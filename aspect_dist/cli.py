@@ -102,7 +102,8 @@ def build_parser() -> argparse.ArgumentParser:
     graph = sub.add_parser("graph", help="compute the aspect graph of a solid bounded by a surface",
                            description="The exact aspect graph under orthographic projection (Sect. 3): "
                            "visual events, occlusion, view sphere regions, aspects; writes "
-                           "DIR/aspect_graph.json, DIR/aspect_graph.graphml and figures.")
+                           "DIR/aspect_graph.json, DIR/aspect_graph.graphml, figures and the interactive "
+                           "viewer DIR/aspect_graph.html.")
     graph.add_argument("surface", metavar="SURFACE", help="an implicit polynomial in x, y, z, a built-in surface name (e.g. torus) or a JSON file "
                        "{\"implicit\": F, \"box\": [LO, HI]}")
     graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
@@ -129,6 +130,12 @@ def build_parser() -> argparse.ArgumentParser:
                             description="The id of the region of DIR/aspect_graph.json containing a view.")
     locate.add_argument("graph", metavar="GRAPH", help="an aspect_graph.json written by aspect-dist graph")
     locate.add_argument("view", nargs=3, type=float, metavar="X", help="the viewing direction X Y Z")
+
+    view = sub.add_parser("view", help="open the interactive viewer of an aspect graph",
+                          description="Open DIR/aspect_graph.html (written by graph; built from "
+                          "DIR/aspect_graph.json if missing) in a web browser, or print where it is.")
+    view.add_argument("directory", metavar="DIR", help="the --out directory of aspect-dist graph")
+    view.add_argument("--no-browser", action="store_true", help="only print the viewer's path")
     return parser
 
 
@@ -295,11 +302,13 @@ def _graph(args) -> int:
 
 def _write_graph(args, out: Path, surface, started: float, graph) -> int:
     from .figures import aspects_figure, events_figure, regions_figure
+    from .viewer import write_viewer
 
     written = graph.write(out)
     written.append(events_figure(surface, graph.events, out / "surface.png"))
     written.append(regions_figure(graph, out / "regions.png"))
-    written.append(aspects_figure(graph, [r.aspect for r in graph.regions], out / "aspects.png"))
+    written.append(aspects_figure(surface, graph, out / "aspects.png"))
+    written.append(write_viewer(graph, surface, out / "aspect_graph.html"))
     keys = {r.aspect.key for r in graph.regions}
     timings = ", ".join(f"{k} {v:.1f} s" for k, v in graph.timings.items())
     print(f"{surface.name} ({'opaque' if graph.opaque else 'transparent'}): {len(graph.regions)} regions, "
@@ -327,6 +336,42 @@ def _locate(args) -> int:
     return 0
 
 
+def _view(args) -> int:
+    from .graph import AspectGraph
+    from .surfaces import ImplicitSurface
+    from .viewer import write_viewer
+
+    directory = Path(args.directory)
+    if not directory.is_dir():
+        raise InvalidInputError(f"DIR: {args.directory!r} is not a directory")
+    page = directory / "aspect_graph.html"
+    if not page.exists():
+        if not (directory / "aspect_graph.json").exists():
+            raise InvalidInputError(f"DIR: {args.directory!r} holds neither aspect_graph.html nor aspect_graph.json "
+                                    "(write them with aspect-dist graph ... --out DIR)")
+        graph = AspectGraph.read(directory / "aspect_graph.json")
+        write_viewer(graph, ImplicitSurface.from_dict(graph.surface), page)
+        print(f"wrote {page}")
+    if not args.no_browser and _open_in_browser(page):
+        print(f"opened {page.resolve()} in a web browser")
+    else:
+        print(f"the viewer is {page.resolve()}; open it in a web browser (it needs no network)")
+    return 0
+
+
+def _open_in_browser(page: Path) -> bool:
+    """Open ``page`` in the default browser where there is a screen to show it on."""
+    import os
+    import webbrowser
+
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return False
+    try:
+        return webbrowser.open(page.resolve().as_uri())
+    except webbrowser.Error:
+        return False
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -343,6 +388,8 @@ def main(argv=None) -> int:
             return _aspect(args)
         if args.command == "locate":
             return _locate(args)
+        if args.command == "view":
+            return _view(args)
     except AspectDistError as exc:
         print(f"aspect-dist: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -75,13 +75,16 @@ class AspectGraph:
         Raises:
             InvalidInputError: ``view`` is not three finite numbers or has length 0.
         """
-        V = unit_view(view)
+        return int(self.locate_many(unit_view(view)[None])[0])
+
+    def locate_many(self, views: np.ndarray) -> np.ndarray:
+        """``(K,)`` the ids of the regions containing the unit directions ``views`` ``(K, 3)``."""
         if self._cells is None:
             from .sphere import decompose_sphere
 
             self._cells = decompose_sphere([b for b, _ in self.boundaries], [k for _, k in self.boundaries],
                                            seed=self.seed)
-        return int(self._cells.locate(V))
+        return self._cells.locate_many(views)
 
     # -- export -------------------------------------------------------------------------------
     def to_dict(self) -> dict:

@@ -40,16 +40,21 @@ class RayCaster:
 
     def hits(self, X: np.ndarray, V: np.ndarray) -> list[np.ndarray]:
         """The sorted real roots ``t`` of ``F(X[k] + t V[k])``, line by line."""
+        return [r[~np.isnan(r)] for r in self.roots(X, V)]
+
+    def roots(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """``(K, d)`` the real roots ``t`` of ``F(X[k] + t V[k])`` in increasing order, each row
+        padded with NaN: ``roots[:, 0]`` is where a ray along ``+V`` first meets the surface
+        (NaN where it misses)."""
         X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
         C = self.coefficients(X, V)
         K, m = C.shape
-        scale = np.abs(C).max(axis=1)
-        out: list[np.ndarray] = [np.zeros(0)] * K
-        # the leading coefficient may vanish (a line along an asymptotic direction at infinity)
-        degree = np.full(K, m - 1)
-        for k in range(K):
-            while degree[k] > 0 and abs(C[k, degree[k]]) <= 1e-13 * max(scale[k], 1e-300):
-                degree[k] -= 1
+        out = np.full((K, max(m - 1, 0)), np.nan)
+        # the leading coefficient may vanish (a line along an asymptotic direction at infinity):
+        # the degree is that of the highest coefficient above round-off
+        scale = np.maximum(np.abs(C).max(axis=1), 1e-300)
+        significant = np.abs(C[:, 1:]) > 1e-13 * scale[:, None]
+        degree = np.where(significant.any(axis=1), m - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
         for d in np.unique(degree):
             rows = np.flatnonzero(degree == d)
             if d == 0:
@@ -59,14 +64,15 @@ class RayCaster:
             companion[:, 0, :] = -C[rows, d - 1::-1][:, :d] / lead[:, None]
             if d > 1:
                 companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
-            roots = np.linalg.eigvals(companion)
-            for r, k in zip(roots, rows):
-                real = np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r))
-                out[k] = self._inside(X[k], V[k], np.sort(r[real].real))
+            r = np.linalg.eigvals(companion)
+            t = np.where(np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r)), r.real, np.nan)
+            out[rows, :d] = np.sort(self._inside(X[rows], V[rows], t), axis=1)
         return out
 
     def _inside(self, X, V, t: np.ndarray) -> np.ndarray:
-        if self._box is None or not len(t):
+        """``t`` (``(K, d)``) with NaN for the roots whose points lie outside a bounded surface's box."""
+        if self._box is None:
             return t
-        P = X[None, :] + t[:, None] * V[None, :]
-        return t[((P >= self._box[0]) & (P <= self._box[1])).all(axis=1)]
+        P = X[:, None, :] + t[:, :, None] * V[:, None, :]
+        inside = ((P >= self._box[0]) & (P <= self._box[1])).all(axis=2)
+        return np.where(inside, t, np.nan)

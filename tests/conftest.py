@@ -1,5 +1,5 @@
-"""Shared fixtures (reference data, a dask cluster, the torus's events) and the skip of the
-``mpi`` tests where ``mpiexec`` is missing."""
+"""Shared fixtures (reference data, a dask cluster, the torus's events, the examples' aspect
+graphs) and the skip of the ``mpi`` tests where ``mpiexec`` is missing."""
 
 from __future__ import annotations
 
@@ -52,3 +52,24 @@ def torus_events():
 
     stats = {}
     return visual_events(example_surface("torus"), kinds=["parabolic", "flecnodal"], stats=stats), stats
+
+
+@pytest.fixture(scope="session")
+def graphs():
+    """Aspect graphs by (example, opaque), the events of each example traced once."""
+    from aspect_dist.examples import example_surface
+    from aspect_dist.graph import aspect_graph
+    from aspect_dist.visual_events import visual_events
+
+    events, cache = {}, {}
+
+    def get(name: str, opaque: bool = True):
+        if (name, opaque) not in cache:
+            surface = example_surface(name)
+            if name not in events:
+                events[name] = visual_events(surface, backend="processes", workers=2)
+            cache[name, opaque] = aspect_graph(surface, opaque=opaque, events=events[name],
+                                               backend="processes", workers=2)
+        return cache[name, opaque]
+
+    return get

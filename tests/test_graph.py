@@ -20,25 +20,6 @@ EXAMPLES = ["ellipsoid", "torus", "bean", "squash", "dimpled"]
 FAR = np.radians(2.0)      # views closer than this to an event curve are not compared
 
 
-@pytest.fixture(scope="session")
-def graphs():
-    """Aspect graphs by (example, opaque), the events of each example traced once."""
-    from aspect_dist.visual_events import visual_events
-
-    events, cache = {}, {}
-
-    def get(name: str, opaque: bool = True) -> AspectGraph:
-        if (name, opaque) not in cache:
-            surface = example_surface(name)
-            if name not in events:
-                events[name] = visual_events(surface, backend="processes", workers=2)
-            cache[name, opaque] = aspect_graph(surface, opaque=opaque, events=events[name],
-                                               backend="processes", workers=2)
-        return cache[name, opaque]
-
-    return get
-
-
 def latitude(V) -> float:
     return float(np.degrees(np.arcsin(np.clip(V[2], -1, 1))))
 
@@ -176,6 +157,7 @@ def test_mpiexec_agrees(graphs, tmp_path):
     assert run.returncode == 0, run.stderr
     assert json.loads((out / "aspect_graph.json").read_text())["regions"] == reference.to_dict()["regions"]
     assert (out / "regions.png").stat().st_size > 10000 and (out / "aspects.png").stat().st_size > 10000
+    assert (out / "aspect_graph.html").stat().st_size > 10000
 
 
 def test_cli_graph_aspect_locate(tmp_path):
@@ -185,7 +167,8 @@ def test_cli_graph_aspect_locate(tmp_path):
     assert "1 regions" in run.stdout
     completeness = json.loads((tmp_path / "aspect_graph.json").read_text())["completeness"]
     assert completeness["critical_points"] == "sampled" and completeness["uncertified_points"] == 0
-    for name in ("aspect_graph.json", "aspect_graph.graphml", "surface.png", "regions.png", "aspects.png"):
+    for name in ("aspect_graph.json", "aspect_graph.graphml", "surface.png", "regions.png", "aspects.png",
+                 "aspect_graph.html"):
         assert (tmp_path / name).exists()
     locate = subprocess.run([sys.executable, "-m", "aspect_dist", "locate", str(tmp_path / "aspect_graph.json"),
                              "0", "0", "1"], capture_output=True, text=True, timeout=120)

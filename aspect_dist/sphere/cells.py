@@ -25,6 +25,7 @@ from .sweep import Slabs
 
 CONTACT = 1e-3          # regions sharing less boundary than this (radians) only touch where curves meet
 SAMPLE_GRID = 20000     # grid points among which sample views are chosen
+LOCATE_CHUNK = 20000    # views located at once (the work grows with the segments per slab)
 
 
 @dataclass
@@ -106,8 +107,17 @@ class SphereCells:
         norm = np.linalg.norm(v)
         if norm == 0:
             raise InvalidInputError("view: has length 0")
-        lam, phi = to_chart((self._rotation @ (v / norm))[None])
-        return int(self._cell_region[self._slabs.locate(lam, phi)][0])
+        return int(self.locate_many((v / norm)[None])[0])
+
+    def locate_many(self, views: np.ndarray) -> np.ndarray:
+        """``(K,)`` the ids of the regions containing the unit directions ``views`` ``(K, 3)``
+        (unchecked; located :data:`LOCATE_CHUNK` at a time)."""
+        views = np.asarray(views, dtype=float).reshape(-1, 3)
+        out = np.empty(len(views), dtype=int)
+        for start in range(0, len(views), LOCATE_CHUNK):
+            lam, phi = to_chart(views[start:start + LOCATE_CHUNK] @ self._rotation.T)
+            out[start:start + LOCATE_CHUNK] = self._cell_region[self._slabs.locate(lam, phi)]
+        return out
 
     def boundaries(self) -> list[tuple[np.ndarray, str, tuple[int, int]]]:
         """The boundary pieces between regions: ``(polyline (K, 3), label, (left, right))``.
