@@ -5,13 +5,14 @@ library, no network): each pixel's direction is looked up in a grid of region id
 longitude/latitude grid of :data:`GRID_WIDTH` by :data:`GRID_HEIGHT` cells in the graph's frame,
 computed here by :meth:`~aspect_dist.graph.AspectGraph.locate` and run-length coded), shaded and
 overdrawn with the visible event curves.  Dragging turns the sphere and shows the region facing
-the viewer; a click picks a direction.  The panel then shows the region's id, area and aspect
+the viewer, the wheel zooms in on it (up to 200 times, for the smallest regions), a click picks
+a direction.  The panel then shows the region's id, area and aspect
 counts, the object seen from the region's sample view (pre-rendered by :mod:`.render`, a PNG in
 the page) with the aspect's contour, cusps and T-junctions drawn over it, and the adjacent regions
 with the events that separate them.
 
 The page exposes ``window.viewer`` (``lookAt(v)``, ``show(v)``, ``screenPoint(v)``,
-``regionAt(v)``, ``data``) for scripts and tests.
+``zoom(factor)``, ``regionAt(v)``, ``data``) for scripts and tests.
 """
 
 from __future__ import annotations

@@ -102,6 +102,13 @@ def test_torus_viewer_in_chromium(graphs, browser, tmp_path):
     ActionChains(browser).drag_and_drop_by_offset(canvas, 60, 25).perform()
     seen = shown(browser)
     assert np.dot(seen["view"], before) < 0.99 and agrees(g, seen)
+    # zoomed 20 times, 10 pixels from the centre is a direction about 0.004 rad from the facing one
+    facing = seen["view"]
+    browser.execute_script("viewer.zoom(20)")
+    click_canvas(browser, canvas, size / 2 + 10, size / 2)
+    seen = shown(browser)
+    assert 0.001 < np.arccos(np.clip(np.dot(seen["view"], facing), -1, 1)) < 0.01 and agrees(g, seen)
+    browser.execute_script("viewer.zoom(1)")
     assert len(browser.find_elements(By.CSS_SELECTOR, "#neighbours li")) > 0
     assert browser.find_elements(By.CSS_SELECTOR, "#aspect-drawing image")
     assert not [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]

@@ -5,7 +5,8 @@
   const data = JSON.parse(document.getElementById("graph-data").textContent);
   const canvas = document.getElementById("sphere");
   const ctx = canvas.getContext("2d");
-  const size = canvas.width, radius = size / 2 - 6, cx = size / 2, cy = size / 2;
+  const size = canvas.width, cx = size / 2, cy = size / 2, fullRadius = size / 2 - 6;
+  let radius = fullRadius;                     // grows as the wheel zooms in on the facing direction
   const LIGHT = normalise([-0.4, 0.6, 0.7]);
 
   // -- the region of a direction: the grid of region ids, run-length coded by rows ------------
@@ -169,6 +170,11 @@
       show(R[2]);
     }
   });
+  canvas.addEventListener("wheel", e => {
+    e.preventDefault();
+    zoom(radius / fullRadius * Math.exp(-e.deltaY / 500));
+  }, { passive: false });
+  function zoom(factor) { radius = fullRadius * Math.max(1, Math.min(200, factor)); draw(); }
   canvas.addEventListener("pointerup", e => {
     if (drag && drag.moved <= 3) {
       const p = directionAt(e.offsetX, e.offsetY);
@@ -193,7 +199,8 @@
     legend.append(item);
   }
   show(data.start_view);
-  window.viewer = { lookAt: lookAt, show: show, screenPoint: screenPoint, regionAt: p => regionAt(normalise(p)), data: data };
+  window.viewer = { lookAt: lookAt, show: show, screenPoint: screenPoint, zoom: zoom,
+                    regionAt: p => regionAt(normalise(p)), data: data };
 
   // -- small vector helpers ------------------------------------------------------------------
   function dot(a, b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
