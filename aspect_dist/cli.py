@@ -297,18 +297,18 @@ def _graph(args) -> int:
     started = time.perf_counter()
     return _on_executor(args, lambda ex: _write_graph(args, out, surface, started, aspect_graph(
         surface, opaque=not args.transparent, executor=ex, seed=args.seed, kinds=kinds, critical=args.critical,
-        events=events, completeness=complete, report=lambda line: print(line, file=sys.stderr, flush=True))))
+        events=events, completeness=complete, report=lambda line: print(line, file=sys.stderr, flush=True)), ex))
 
 
-def _write_graph(args, out: Path, surface, started: float, graph) -> int:
+def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
     from .figures import aspects_figure, events_figure, regions_figure
     from .viewer import write_viewer
 
     written = graph.write(out)
     written.append(events_figure(surface, graph.events, out / "surface.png"))
     written.append(regions_figure(graph, out / "regions.png"))
-    written.append(aspects_figure(surface, graph, out / "aspects.png"))
-    written.append(write_viewer(graph, surface, out / "aspect_graph.html"))
+    written.append(aspects_figure(surface, graph, out / "aspects.png", executor=ex))
+    written.append(write_viewer(graph, surface, out / "aspect_graph.html", executor=ex))
     keys = {r.aspect.key for r in graph.regions}
     timings = ", ".join(f"{k} {v:.1f} s" for k, v in graph.timings.items())
     print(f"{surface.name} ({'opaque' if graph.opaque else 'transparent'}): {len(graph.regions)} regions, "

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .render import Renderer
+from .render import Renderer, pictures_at
 from .view_maps import (band_coordinates, band_frame, band_grid, frame_about, front_runs, globe, hemisphere_grid,
                         hemispheres, lambert, lambert_inverse, map_frame, region_colours)
 
@@ -364,10 +364,11 @@ def draw_aspect(ax, picture, aspect) -> None:
                        linewidths=0.5)
 
 
-def aspects_figure(surface, graph, path: Path) -> Path:
+def aspects_figure(surface, graph, path: Path, executor=None) -> Path:
     """The gallery of distinct aspects (the paper's Fig. 5b): for each, the shaded object seen
     from the sample view of its largest region with the drawn contour over it, the regions that
-    share it, and beside it a close-up of its cusps and junctions where they are small."""
+    share it, and beside it a close-up of its cusps and junctions where they are small.  The
+    pictures are drawn on ``executor`` (in this process where None)."""
     plt = _pyplot()
     groups = distinct_aspects(graph)
     pairs = min(max(len(groups), 1), 2)
@@ -376,11 +377,10 @@ def aspects_figure(surface, graph, path: Path) -> Path:
     for ax in axes.ravel():
         ax.set_axis_off()
     renderer = Renderer(surface)
-    for a, (r, members) in enumerate(groups):
+    pictures = pictures_at(surface, [graph.regions[r].sample_view for r, _ in groups], 220, executor=executor)
+    for a, ((r, members), picture) in enumerate(zip(groups, pictures)):
         ax, zoom_ax = axes[a // pairs][2 * (a % pairs)], axes[a // pairs][2 * (a % pairs) + 1]
-        region = graph.regions[r]
-        aspect = region_aspect(surface, graph, region)
-        picture = renderer.picture(region.sample_view, 220)
+        aspect = region_aspect(surface, graph, graph.regions[r])
         show_picture(ax, picture, f"aspect {a}: {aspect.cusps} cusps, {aspect.t_junctions} T, "
                                   f"{aspect.components} piece{'s' * (aspect.components != 1)}, "
                                   f"{aspect.holes} hole{'s' * (aspect.holes != 1)}\n"

@@ -11,6 +11,9 @@ looking along ``V`` sees, not its mirror image, and ``up`` is the direction clos
 ``+y`` when looking along ``±z``).  Points, and the aspects' image coordinates in the axes
 :func:`~aspect_dist.aspects.image_basis`, map to the picture's coordinates with
 :meth:`Picture.screen` and :meth:`Picture.from_image_basis`.
+
+:func:`pictures_at` draws many views as tasks of kind ``"picture"`` on an executor (the
+regions' pictures of a graph's figures and viewer).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import numpy as np
 import sympy
 
 from .aspects import HIDDEN_TOL, unit_view
+from .execution import Batch, TaskKind, run_on
 from .rays import RayCaster
 from .surfaces import XYZ
 
@@ -179,3 +183,58 @@ class Renderer:
         half = 0.5 * max(a1 - a0, b1 - b0) / (1 - 2 * MARGIN) + step
         plane = 0.5 * (a0 + a1) * frame[0] + 0.5 * (b0 + b1) * frame[1]
         return plane + (self.centre @ V) * V, half
+
+
+@dataclass
+class PicturePlan:
+    """What a worker needs to draw pictures: the surface (plain data) and the picture size."""
+
+    surface: dict
+    pixels: int
+
+    def to_dict(self) -> dict:
+        return {"surface": self.surface, "pixels": self.pixels}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PicturePlan":
+        return cls(d["surface"], d["pixels"])
+
+    def build(self) -> "PicturePlan":
+        """The plan with its renderer built (once per worker)."""
+        from .surfaces import ImplicitSurface
+
+        self._renderer = Renderer(ImplicitSurface.from_dict(self.surface))
+        return self
+
+
+def picture_items(plan: PicturePlan, items: dict, options: dict) -> dict:
+    """The task of kind ``"picture"``: the fitted pictures along ``items["views"]``, colours as bytes."""
+    pictures = [plan._renderer.picture(V, plan.pixels) for V in items["views"]]
+    return {"rgb": np.array([np.rint(255 * p.rgb) for p in pictures], dtype=np.uint8),
+            "mask": np.array([p.mask for p in pictures]), "extent": np.array([p.extent for p in pictures]),
+            "frame": np.array([p.frame for p in pictures])}
+
+
+PICTURE = TaskKind("picture", PicturePlan, picture_items, max_items=1, prepare=PicturePlan.build)
+
+
+def pictures_at(surface, views, pixels: int = 240, *, executor=None, backend: str = "serial", workers=None,
+                scheduler: str | None = None) -> list[Picture]:
+    """:meth:`Renderer.picture` (fitted) along many views, each view a task on the executor (see
+    :func:`aspect_dist.solve` for ``executor``, ``backend``, ``workers``, ``scheduler``); the
+    colours come back rounded to 8 bits.
+
+    Raises:
+        InvalidInputError: a view is not three finite numbers or has length 0.
+    """
+    views = np.array([unit_view(V, f"views[{k}]") for k, V in enumerate(views)]).reshape(-1, 3)
+    plan = PicturePlan(surface.to_dict(), int(pixels))
+
+    def work(ex):
+        if not len(views):
+            return []
+        c = ex.gather(Batch(PICTURE, plan, {"views": views}))
+        return [Picture(V, c["frame"][k], tuple(c["extent"][k]), c["rgb"][k] / 255.0, c["mask"][k])
+                for k, V in enumerate(views)]
+
+    return run_on(work, executor, backend, workers, scheduler)

@@ -3,7 +3,7 @@
 :func:`task_kind` looks up what a task can do — track paths of a solve or of a sweep of parameter
 homotopies (:data:`aspect_dist.solve.TRACK`), march curve branches
 (:data:`aspect_dist.marching.MARCH`), compute the aspects of views
-(:data:`aspect_dist.aspects.ASPECT`).  Each kind is defined next to the mathematics it runs;
+(:data:`aspect_dist.aspects.ASPECT`), draw pictures of a surface (:data:`aspect_dist.render.PICTURE`).  Each kind is defined next to the mathematics it runs;
 adding one touches this table, never the executors, which only move bytes.
 
 A worker runs :func:`run_task` on a task's payload.  Plans are content-addressed: a task names
@@ -26,7 +26,8 @@ from .plain import unpack_array
 from .solve import make_plan, track_paths
 
 # kind name -> (module, attribute); a kind's module is imported when a task of it first runs
-_KINDS = {"track": ("solve", "TRACK"), "march": ("marching", "MARCH"), "aspect": ("aspects", "ASPECT")}
+_KINDS = {"track": ("solve", "TRACK"), "march": ("marching", "MARCH"), "aspect": ("aspects", "ASPECT"),
+          "picture": ("render", "PICTURE")}
 
 
 def task_kind(name: str):

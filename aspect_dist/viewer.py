@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .figures import COLOURS, distinct_aspects, region_aspect
-from .render import Renderer
+from .render import pictures_at
 from .view_maps import map_frame, region_colours
 
 GRID_WIDTH, GRID_HEIGHT = 1440, 720     # the region grid: 0.25° cells
@@ -35,13 +35,14 @@ CURVE_POINTS = 400                      # most points kept of a boundary polylin
 TEMPLATE_PACKAGE = "aspect_dist.data.viewer"
 
 
-def write_viewer(graph, surface, path) -> Path:
+def write_viewer(graph, surface, path, executor=None) -> Path:
     """Write the viewer of ``graph`` (an :class:`~aspect_dist.graph.AspectGraph` of ``surface``)
-    to ``path``; returns the path."""
+    to ``path``, the regions' pictures drawn on ``executor`` (in this process where None);
+    returns the path."""
     path = Path(path)
     files = resources.files(TEMPLATE_PACKAGE)
     page = files.joinpath("viewer.html").read_text()
-    data = json.dumps(viewer_data(graph, surface), separators=(",", ":"), allow_nan=False)
+    data = json.dumps(viewer_data(graph, surface, executor), separators=(",", ":"), allow_nan=False)
     page = (page.replace("/*VIEWER_CSS*/", files.joinpath("viewer.css").read_text())
                 .replace("/*VIEWER_JS*/", files.joinpath("viewer.js").read_text())
                 .replace("__TITLE__", _escape(str(graph.surface.get("name"))))
@@ -50,14 +51,14 @@ def write_viewer(graph, surface, path) -> Path:
     return path
 
 
-def viewer_data(graph, surface) -> dict:
+def viewer_data(graph, surface, executor=None) -> dict:
     """What the page shows, as plain data (see the module docstring)."""
     keys = [r.aspect_dict()["key"] for r in graph.regions]
     colours, aspect_of = region_colours(keys, [r.area for r in graph.regions])
     points = np.concatenate([np.asarray(P).reshape(-1, 3) for P, _ in graph.boundaries]) \
         if graph.boundaries else np.zeros((0, 3))
     frame = map_frame(points)
-    renderer = Renderer(surface)
+    pictures = pictures_at(surface, [r.sample_view for r in graph.regions], PICTURE_PIXELS, executor=executor)
     neighbours: dict[int, dict[int, set]] = {r.id: {} for r in graph.regions}
     for i, j, kind in graph.edges:
         neighbours[i].setdefault(j, set()).add(kind)
@@ -69,7 +70,7 @@ def viewer_data(graph, surface) -> dict:
                         "aspect": region.aspect_dict(), "aspect_index": aspect_of[r],
                         "colour": "#" + "".join(f"{int(round(255 * c)):02x}" for c in colours[r]),
                         "neighbours": [{"region": n, "events": sorted(k)} for n, k in sorted(neighbours[region.id].items())],
-                        **_picture(renderer, surface, graph, region)})
+                        **_picture(pictures[r], region_aspect(surface, graph, region))})
     c = graph.completeness
     return {"surface": graph.surface.get("name"), "opaque": bool(graph.opaque), "regions": regions,
             "n_aspects": len(distinct_aspects(graph)), "n_edges": len(graph.edges),
@@ -97,13 +98,11 @@ def region_grid(graph) -> dict:
             "runs": np.stack([ids[starts], counts], axis=1).ravel().tolist()}
 
 
-def _picture(renderer: Renderer, surface, graph, region) -> dict:
+def _picture(picture, aspect) -> dict:
     """The region's pre-rendered picture (a PNG data URI) and its aspect's drawing in the
     picture's unit square (``x`` right, ``y`` down)."""
     import matplotlib.image
 
-    aspect = region_aspect(surface, graph, region)
-    picture = renderer.picture(region.sample_view, PICTURE_PIXELS)
     buffer = io.BytesIO()
     matplotlib.image.imsave(buffer, picture.rgb, format="png")
     left, right, bottom, top = picture.extent

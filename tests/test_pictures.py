@@ -171,3 +171,17 @@ def test_view_command(graphs, tmp_path):
     missing = subprocess.run([sys.executable, "-m", "aspect_dist", "view", str(tmp_path / "nowhere")],
                              capture_output=True, text=True, timeout=120)
     assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "DIR:" in missing.stderr
+
+
+def test_pictures_on_worker_processes_are_the_local_ones():
+    """Pictures drawn as tasks on two worker processes are the in-process pictures, to 8 bits."""
+    from aspect_dist.render import pictures_at
+
+    torus = example_surface("torus")
+    views = [camera_view(40, 30), camera_view(-10, 100), camera_view(90, 0)]
+    remote = pictures_at(torus, views, 64, backend="processes", workers=2)
+    renderer = Renderer(torus)
+    for V, picture in zip(views, remote):
+        local = renderer.picture(V, 64)
+        assert np.allclose(picture.extent, local.extent) and np.allclose(picture.frame, local.frame)
+        assert (picture.mask == local.mask).all() and np.abs(picture.rgb - local.rgb).max() <= 0.5 / 255 + 1e-12
