@@ -16,7 +16,7 @@ import numpy as np
 
 from .render import Renderer, pictures_at
 from .view_maps import (band_coordinates, band_frame, band_grid, frame_about, front_runs, globe, hemisphere_grid,
-                        hemispheres, lambert, lambert_inverse, map_frame, region_colours)
+                        hemispheres, lambert, lambert_inverse, map_frame, oblique_view, region_colours)
 
 COLOURS = {"lip": "tab:red", "beak_to_beak": "tab:orange", "swallowtail": "tab:blue",
            "tangent_crossing": "tab:green", "cusp_crossing": "tab:purple", "triple_point": "tab:brown"}
@@ -283,8 +283,7 @@ def _close_up_panel(ax, graph, colours, crowd, views, legend: set) -> None:
 
 
 def _globe_panel(ax, graph, colours, frame, views) -> None:
-    toward = frame[2] + 0.9 * frame[1] + 0.5 * frame[0]
-    mask, V, shade, (right, up, w) = globe(toward, MAP_PIXELS)
+    mask, V, shade, (right, up, w) = globe(oblique_view(frame), MAP_PIXELS)
     ax.imshow(_region_image(graph, colours, mask, V, shade), extent=(-1, 1, -1, 1), origin="upper")
     for P, kind in graph.boundaries:
         P = np.asarray(P, float).reshape(-1, 3)

@@ -47,6 +47,13 @@ def frame_about(C: np.ndarray) -> np.ndarray:
     return np.array([np.cross(b, C), b, C])
 
 
+def oblique_view(frame: np.ndarray) -> np.ndarray:
+    """A direction from which the half about ``frame[2]`` is seen obliquely (about 45° off its
+    centre, above and to the right): where the globe and the viewer first look from."""
+    v = frame[2] + 0.9 * frame[1] + 0.5 * frame[0]
+    return v / np.linalg.norm(v)
+
+
 def hemispheres(frame: np.ndarray) -> list[np.ndarray]:
     """The frames of the two halves about ``±C``, each seen from outside the sphere."""
     a, b, C = frame

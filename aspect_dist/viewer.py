@@ -27,7 +27,7 @@ import numpy as np
 
 from .figures import COLOURS, distinct_aspects, region_aspect
 from .render import pictures_at
-from .view_maps import map_frame, region_colours
+from .view_maps import map_frame, oblique_view, region_colours
 
 GRID_WIDTH, GRID_HEIGHT = 1440, 720     # the region grid: 0.25° cells
 PICTURE_PIXELS = 200                    # the pre-rendered picture of each region
@@ -77,7 +77,7 @@ def viewer_data(graph, surface, executor=None) -> dict:
             "boundaries": [{"event": kind, "points": _decimated(P)} for P, kind in graph.boundaries],
             "event_colours": {k: _hex(v) for k, v in COLOURS.items()},
             "grid": region_grid(graph),
-            "start_view": (frame[2] + 0.9 * frame[1] + 0.5 * frame[0]).tolist(),
+            "start_view": oblique_view(frame).tolist(),
             "completeness": None if c is None else
             (f"critical points {c['critical_points']}, traces {'' if c['traces_proved_complete'] else 'not '}"
              f"proved complete, {c['certified_points']} points certified, {c['uncertified_points']} not")}
