@@ -66,13 +66,14 @@ class RayCaster:
                 companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
             r = np.linalg.eigvals(companion)
             t = np.where(np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r)), r.real, np.nan)
-            out[rows, :d] = np.sort(self._inside(X[rows], V[rows], t), axis=1)
+            if self._box is not None:
+                t = within(X[rows], V[rows], t, self._box)
+            out[rows, :d] = np.sort(t, axis=1)
         return out
 
-    def _inside(self, X, V, t: np.ndarray) -> np.ndarray:
-        """``t`` (``(K, d)``) with NaN for the roots whose points lie outside a bounded surface's box."""
-        if self._box is None:
-            return t
-        P = X[:, None, :] + t[:, :, None] * V[:, None, :]
-        inside = ((P >= self._box[0]) & (P <= self._box[1])).all(axis=2)
-        return np.where(inside, t, np.nan)
+
+def within(X: np.ndarray, V: np.ndarray, t: np.ndarray, box) -> np.ndarray:
+    """The roots ``t`` ``(K, d)`` of the lines ``X + tV`` (``(K, 3)`` each) with NaN for those
+    whose points lie outside ``box = (lo, hi)``."""
+    P = X[:, None, :] + t[:, :, None] * V[:, None, :]
+    return np.where(((P >= box[0]) & (P <= box[1])).all(axis=2), t, np.nan)

@@ -25,10 +25,10 @@ import sympy
 
 from .aspects import HIDDEN_TOL, unit_view
 from .execution import Batch, TaskKind, run_on
-from .rays import RayCaster
+from .rays import RayCaster, within
 from .surfaces import XYZ
+from .view_maps import LIGHT, frame_about
 
-LIGHT = np.array([-0.4, 0.6, 0.7])     # towards the light, in the camera frame (right, up, viewer)
 AMBIENT, DIFFUSE, SPECULAR, SHININESS = 0.25, 0.65, 0.3, 30.0
 MATERIAL = np.array([0.80, 0.72, 0.58])
 BACKGROUND = np.array([1.0, 1.0, 1.0])
@@ -38,11 +38,7 @@ MARGIN = 0.06           # blank border of a fitted picture, over its width
 def camera_frame(V: np.ndarray) -> np.ndarray:
     """``(2, 3)`` the unit axes ``right, up`` of a camera looking along ``V``: ``right × up = -V``,
     ``up`` the projection of ``+z`` (of ``+y`` when ``V`` is within 1e-6 of ``±z``)."""
-    toward = -V
-    up = np.array([0.0, 0.0, 1.0]) if abs(V[2]) < 1 - 1e-6 else np.array([0.0, 1.0, 0.0])
-    up = up - (up @ toward) * toward
-    up /= np.linalg.norm(up)
-    return np.array([np.cross(up, toward), up])
+    return frame_about(-V)[:2]
 
 
 @dataclass
@@ -80,9 +76,10 @@ class Renderer:
         self.surface = surface
         self.rays = RayCaster(surface)
         self._gradient = sympy.lambdify(XYZ, list(surface.gradient), "numpy")
-        self.lo, self.hi = (np.asarray(b, float) for b in surface.box)
-        self.centre = 0.5 * (self.lo + self.hi)
-        self.size = float(np.linalg.norm(self.hi - self.lo))
+        lo, hi = (np.asarray(b, float) for b in surface.box)
+        self.centre = 0.5 * (lo + hi)
+        self.size = float(np.linalg.norm(hi - lo))
+        self.box = (lo - 1e-9 * self.size, hi + 1e-9 * self.size)
 
     def picture(self, view, pixels: int = 240, *, centre=None, half_width: float | None = None) -> Picture:
         """The shaded picture along ``view``, ``pixels`` square, centred on the projection of
@@ -157,9 +154,8 @@ class Renderer:
     def _in_box(self, X: np.ndarray, V: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The roots ``t`` ``(K, d)`` with NaN for those outside the surface's box (a patch given
         with a box, like Menn's surface, is drawn as the part of it in the box)."""
-        P = X[:, None, :] + t[:, :, None] * V
-        pad = 1e-9 * self.size
-        return np.where(((P >= self.lo - pad) & (P <= self.hi + pad)).all(axis=2), t, np.nan)
+        V = np.broadcast_to(V, X.shape)
+        return within(X, V, t, self.box)
 
     def _first_in_box(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
         """``(K,)`` where the rays along ``+V`` through ``X`` first meet the surface in its box (NaN: never)."""

@@ -22,6 +22,7 @@ import colorsys
 import numpy as np
 
 GOLDEN = 0.618033988749895      # hue steps of successive aspects
+LIGHT = np.array([-0.4, 0.6, 0.7])   # towards the light, in a picture's frame (right, up, viewer)
 BAND_MAX = 0.35                 # curves within this latitude (rad, 20°) of a great circle get a band map
 
 
@@ -95,7 +96,7 @@ def globe(toward: np.ndarray, pixels: int):
     mask = x ** 2 + y ** 2 <= 1.0
     z = np.sqrt(1.0 - x[mask] ** 2 - y[mask] ** 2)
     V = x[mask][:, None] * right + y[mask][:, None] * up + z[:, None] * w
-    light = np.array([-0.4, 0.6, 0.7]) / np.linalg.norm([-0.4, 0.6, 0.7])
+    light = LIGHT / np.linalg.norm(LIGHT)
     brightness = 0.55 + 0.45 * np.clip(np.stack([x[mask], y[mask], z], axis=1) @ light, 0, None)
     return mask, V, brightness, np.array([right, up, w])
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .figures import COLOURS, distinct_aspects, region_aspect
+from .figures import COLOURS, region_aspect
 from .render import pictures_at
 from .view_maps import map_frame, oblique_view, region_colours
 
@@ -73,7 +73,7 @@ def viewer_data(graph, surface, executor=None) -> dict:
                         **_picture(pictures[r], region_aspect(surface, graph, region))})
     c = graph.completeness
     return {"surface": graph.surface.get("name"), "opaque": bool(graph.opaque), "regions": regions,
-            "n_aspects": len(distinct_aspects(graph)), "n_edges": len(graph.edges),
+            "n_aspects": len(set(aspect_of)), "n_edges": len(graph.edges),
             "boundaries": [{"event": kind, "points": _decimated(P)} for P, kind in graph.boundaries],
             "event_colours": {k: _hex(v) for k, v in COLOURS.items()},
             "grid": region_grid(graph),
