@@ -330,9 +330,11 @@ def aspect_at(surface, view, *, opaque: bool = True, seed: int = 0) -> Aspect:
     Raises:
         InvalidInputError: ``view`` is not three finite numbers or has length 0.
     """
+    from .rational import implicit_of
+
     V = unit_view(view)
     basis = image_basis(V)
-    geometry = ContourGeometry(surface, V)
+    geometry = ContourGeometry(implicit_of(surface), V)
     graph = geometry.trace(seed)
     pieces, vertices = _pieces(geometry, graph)
     images = [Q.points @ basis.T for Q in pieces]
@@ -437,7 +439,9 @@ def aspects_at(surface, views, *, opaque: bool = True, executor=None, backend: s
         InvalidInputError: a view is not three finite numbers or has length 0.
     """
     views = np.array([unit_view(V, f"views[{k}]") for k, V in enumerate(views)]).reshape(-1, 3)
-    plan = AspectPlan(surface.to_dict(), bool(opaque), int(seed))
+    from .rational import implicit_of
+
+    plan = AspectPlan(implicit_of(surface).to_dict(), bool(opaque), int(seed))
 
     def work(ex):
         plain = ex.gather(Batch(ASPECT, plan, {"views": views}))["aspects"]

@@ -140,10 +140,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def load_surface(text: str, box=None, seed: int = 0):
-    """A surface from the command line: a built-in name, a JSON file, or an implicit polynomial."""
-    from .examples import SURFACES, example_surface
+    """A surface from the command line: a built-in name, a JSON file (implicit or parametric, see
+    :func:`parametric_from_spec`), or an implicit polynomial."""
+    from .examples import RATIONAL_SURFACES, SURFACES, example_surface
     from .surfaces import ImplicitSurface
 
+    if text in RATIONAL_SURFACES:
+        return example_surface(text, seed)
     if text in SURFACES:
         if box is None:
             return example_surface(text, seed)
@@ -156,11 +159,47 @@ def load_surface(text: str, box=None, seed: int = 0):
             raise InvalidInputError(f"SURFACE: cannot read {text!r}: {exc.strerror}") from None
         except json.JSONDecodeError as exc:
             raise InvalidInputError(f"SURFACE: {text!r} is not valid JSON ({exc.msg}, line {exc.lineno})") from None
+        if isinstance(spec, dict) and "parametric" in spec:
+            return parametric_from_spec(spec, path.stem, seed, text)
         if not isinstance(spec, dict) or not isinstance(spec.get("implicit"), str):
-            raise InvalidInputError(f"SURFACE: {text!r} must hold an object with an \"implicit\" polynomial")
+            raise InvalidInputError(f"SURFACE: {text!r} must hold an object with an \"implicit\" polynomial or "
+                                    "a \"parametric\" surface")
         return ImplicitSurface(spec["implicit"], box=box if box is not None else spec.get("box"),
                                name=spec.get("name", path.stem), seed=seed)
     return ImplicitSurface(text, box=box, seed=seed)
+
+
+def parametric_from_spec(spec: dict, name: str, seed: int, source: str):
+    """``{"parametric": [X, Y, Z], "parameters": ["u", "v"], "domain": [[u_lo, u_hi], [v_lo, v_hi]]}``:
+    a :class:`~aspect_dist.parametric.ParametricSurface` patch over the domain, or without a
+    domain a closed :class:`~aspect_dist.rational.RationalSurface`.  ``parameters`` (default
+    ``u, v``) name the two parameters the coordinates use."""
+    import sympy
+
+    from .parametric import UV, ParametricSurface
+    from .polynomial import parse_polynomial
+    from .rational import RationalSurface
+
+    coords, names = spec["parametric"], spec.get("parameters", ["u", "v"])
+    if not (isinstance(coords, list) and len(coords) == 3 and all(isinstance(c, str) for c in coords)):
+        raise InvalidInputError(f"SURFACE: {source!r}: \"parametric\" must be three expressions [X, Y, Z], "
+                                f"got {coords!r}")
+    if not (isinstance(names, list) and len(names) == 2 and all(isinstance(n, str) and n.isidentifier()
+                                                                 for n in names) and names[0] != names[1]):
+        raise InvalidInputError(f"SURFACE: {source!r}: \"parameters\" must be two distinct names, got {names!r}")
+    rename = {sympy.Symbol(n): s for n, s in zip(names, UV)}
+    exprs = []
+    for k, c in zip("XYZ", coords):
+        e = parse_polynomial(c, label=f"surface: coordinate {k}").subs(rename, simultaneous=True)
+        extra = sorted(map(str, e.free_symbols - set(UV)))
+        if extra:
+            raise InvalidInputError(f"SURFACE: {source!r}: coordinate {k} uses {', '.join(extra)}, which is not "
+                                    f"among the parameters {', '.join(names)}")
+        exprs.append(e)
+    label = spec.get("name", name)
+    if spec.get("domain") is None:
+        return RationalSurface(*exprs, name=label, seed=seed)
+    return ParametricSurface(*exprs, spec["domain"], name=label, seed=seed)
 
 
 def _load_system(file: str):
@@ -338,7 +377,7 @@ def _locate(args) -> int:
 
 def _view(args) -> int:
     from .graph import AspectGraph
-    from .surfaces import ImplicitSurface
+    from .rational import surface_from_dict
     from .viewer import write_viewer
 
     directory = Path(args.directory)
@@ -350,7 +389,7 @@ def _view(args) -> int:
             raise InvalidInputError(f"DIR: {args.directory!r} holds neither aspect_graph.html nor aspect_graph.json "
                                     "(write them with aspect-dist graph ... --out DIR)")
         graph = AspectGraph.read(directory / "aspect_graph.json")
-        write_viewer(graph, ImplicitSurface.from_dict(graph.surface), page)
+        write_viewer(graph, surface_from_dict(graph.surface), page)
         print(f"wrote {page}")
     if not args.no_browser and _open_in_browser(page):
         print(f"opened {page.resolve()} in a web browser")

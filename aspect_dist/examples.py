@@ -69,15 +69,33 @@ SURFACES = {
 }
 
 
+# cos, sin of an angle as rational functions of the tangent of its half: t = tan(θ/2) runs over
+# the real projective line (t = ∞ is θ = π) as θ goes once round
+_COS, _SIN = "(1 - {t}**2)/(1 + {t}**2)", "2*{t}/(1 + {t}**2)"
+
+# Built-in closed rational surfaces: name -> ((X, Y, Z) in u, v, description)
+RATIONAL_SURFACES = {
+    "torus-rational": ((f"(2 + {_COS.format(t='v')})*{_COS.format(t='u')}",
+                        f"(2 + {_COS.format(t='v')})*{_SIN.format(t='u')}", _SIN.format(t="v")),
+                       "the torus R = 2, r = 1 of 'torus', parametrized by the tangents u, v of the half angles "
+                       "about the axis and about the tube: bidegree (2, 2), closed over the real projective "
+                       "parameter torus; its implicit equation is torus's"),
+}
+
+
 def surface_names() -> list[str]:
     """Names of the built-in surfaces."""
-    return sorted(SURFACES)
+    return sorted([*SURFACES, *RATIONAL_SURFACES])
 
 
 def example_surface(name: str, seed: int = 0):
-    """The built-in surface ``name`` (see :func:`surface_names`) as an :class:`ImplicitSurface`."""
+    """The built-in surface ``name`` (see :func:`surface_names`): an :class:`ImplicitSurface`,
+    or a :class:`~aspect_dist.rational.RationalSurface` for those of :data:`RATIONAL_SURFACES`."""
+    from .rational import RationalSurface
     from .surfaces import ImplicitSurface
 
+    if name in RATIONAL_SURFACES:
+        return RationalSurface(*RATIONAL_SURFACES[name][0], name=name, seed=seed)
     if name not in SURFACES:
         raise InvalidInputError(f"surface: unknown example {name!r}; built-in: {', '.join(surface_names())}")
     F, box, _ = SURFACES[name]

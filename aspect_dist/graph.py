@@ -151,10 +151,11 @@ class AspectGraph:
 def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = "serial", workers=None,
                  scheduler: str | None = None, seed: int = 0, kinds=None, critical: str = "sampled", events=None,
                  completeness=None, report=None) -> AspectGraph:
-    """The aspect graph of the solid bounded by ``surface`` (an implicit surface).
+    """The aspect graph of the solid bounded by ``surface``.
 
     Args:
-        surface: an :class:`~aspect_dist.surfaces.ImplicitSurface`.
+        surface: an :class:`~aspect_dist.surfaces.ImplicitSurface` or a closed
+            :class:`~aspect_dist.rational.RationalSurface`.
         opaque: eliminate the occluded events (step 2); False gives the transparent object's graph.
         executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.solve`; every
             solve, march and region's aspect of the run runs on that one executor.
@@ -168,12 +169,22 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
         InvalidInputError: ``surface`` is not an implicit surface, or ``kinds`` names an unknown curve.
     """
     from .sphere import decompose_sphere
+    from .parametric import ParametricSurface
+    from .rational import RationalSurface
     from .surfaces import ImplicitSurface
     from .visibility import occlusion_pieces
     from .visual_events import completeness as completeness_of, visual_events
 
-    if not isinstance(surface, ImplicitSurface):
-        raise InvalidInputError(f"surface: the aspect graph needs an ImplicitSurface, got {type(surface).__name__}")
+    if isinstance(surface, RationalSurface):
+        solid = surface.solid           # its implicit equation: rays and contours (see .rational)
+    elif isinstance(surface, ImplicitSurface):
+        solid = surface
+    elif isinstance(surface, ParametricSurface):
+        raise InvalidInputError("surface: a parametric patch over a domain bounds no solid, so it has no aspect graph "
+                                "here; give a closed parametrization without a domain (a RationalSurface)")
+    else:
+        raise InvalidInputError(f"surface: the aspect graph needs an ImplicitSurface or a closed RationalSurface, "
+                                f"got {type(surface).__name__}")
     say = report or (lambda line: None)
 
     def work(ex):
@@ -190,7 +201,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
 
         started = time.perf_counter()
         if opaque:
-            pieces = occlusion_pieces(surface, found)
+            pieces = occlusion_pieces(solid, found)
         else:
             pieces = [(n, e.view_curve) for n, e in enumerate(found)]
         boundaries = [(P, found[n].kind) for n, P in pieces]
@@ -205,7 +216,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
 
         started = time.perf_counter()
         views = np.array([r.sample_view for r in cells.regions])
-        aspects = aspects_at(surface, views, opaque=opaque, seed=seed, executor=ex)
+        aspects = aspects_at(solid, views, opaque=opaque, seed=seed, executor=ex)
         timings["aspects"] = time.perf_counter() - started
         say(f"aspects: {len(aspects)} regions, {len({a.key for a in aspects})} distinct aspects "
             f"in {timings['aspects']:.1f} s")

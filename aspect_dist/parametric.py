@@ -131,16 +131,18 @@ class ParametricSurface:
         u, v = UV
 
         def zeros(f):
-            """The real zero set of ``f(u, v)`` on the domain, swept along a coordinate whose
-            complement it depends on."""
+            """The real zero set of an irreducible ``f(u, v)`` on the domain, swept along a
+            coordinate whose complement it depends on (a factor of ``u`` alone vanishes on lines
+            ``u = c``, which a sweep along ``u`` would cross only at one instant)."""
             direction = "u" if sympy.diff(f, v) != 0 else "v"
             return trace_curve([f], [u, v], (self.lo, self.hi), direction=direction, seed=self.seed)
 
-        if sympy.Poly(self.W, *UV).total_degree() > 0:
-            poles = zeros(self.W)
-            if poles.nodes:
-                p = poles.nodes[0].point
-                raise InvalidInputError(f"domain: the denominator vanishes at (u, v) = ({p[0]:.6g}, {p[1]:.6g})")
+        for factor, _ in sympy.factor_list(self.W)[1]:
+            if sympy.Poly(factor, *UV).total_degree() > 0:
+                poles = zeros(factor)
+                if poles.nodes:
+                    p = poles.nodes[0].point
+                    raise InvalidInputError(f"domain: the denominator vanishes at (u, v) = ({p[0]:.6g}, {p[1]:.6g})")
         # a common factor of N's components vanishes along curves, the rest at isolated points
         for factor, _ in sympy.factor_list(self.content)[1]:
             if sympy.Poly(factor, *UV).total_degree() > 0:
@@ -172,11 +174,31 @@ class ParametricSurface:
     # -- numerics ---------------------------------------------------------------------------
     def point(self, UVs: np.ndarray) -> np.ndarray:
         """``X(u, v)`` at the rows of ``UVs``."""
-        out = np.empty((len(UVs), 3))
-        for k, (a, b) in enumerate(UVs):
-            vals = np.asarray(self._P(a, b), dtype=float)
-            out[k] = vals[:3] / vals[3]
-        return out
+        UVs = np.atleast_2d(np.asarray(UVs, dtype=float))
+        vals = [np.broadcast_to(np.asarray(c, dtype=float), (len(UVs),)) for c in self._P(*UVs.T)]
+        return np.stack(vals[:3], axis=1) / vals[3][:, None]
+
+    def jacobian(self, UVs: np.ndarray) -> np.ndarray:
+        """``(K, 3, 2)`` the derivatives ``X_u, X_v`` at the rows of ``UVs``."""
+        UVs = np.atleast_2d(np.asarray(UVs, dtype=float))
+        W = np.broadcast_to(np.asarray(self._P(*UVs.T)[3], dtype=float), (len(UVs),))
+        D = np.array([[np.broadcast_to(np.asarray(c, dtype=float), (len(UVs),)) for c in t]
+                      for t in self._tangents(*UVs.T)])            # (2, 3, K): W^2 X_u, W^2 X_v
+        return np.transpose(D, (2, 1, 0)) / (W ** 2)[:, None, None]
+
+    def nearest_parameters(self, points: np.ndarray, UVs: np.ndarray, steps: int = 12) -> np.ndarray:
+        """Gauss–Newton steps on ``X(u, v) = point`` from ``UVs`` (close guesses): the parameters
+        of the nearest point of the parametrization, which may lie a little outside the domain."""
+        UVs = np.array(UVs, dtype=float)
+        for _ in range(steps):
+            J = self.jacobian(UVs)
+            r = self.point(UVs) - points
+            JtJ = np.einsum("kia,kib->kab", J, J)
+            delta = np.linalg.solve(JtJ, np.einsum("kia,ki->ka", J, r)[..., None])[..., 0]
+            UVs = UVs - delta
+            if np.abs(delta).max() < 1e-15 * (1 + np.abs(UVs).max()):
+                break
+        return UVs
 
     def tangent_vectors(self, UVs: np.ndarray, PQs: np.ndarray) -> np.ndarray:
         """Unit vectors along ``p X_u + q X_v``."""

@@ -81,7 +81,9 @@ def path_columns(results: list[PathResult], n: int) -> dict:
 
 
 def path_results(c: dict) -> list[PathResult]:
-    """The inverse of :func:`path_columns`."""
+    """The inverse of :func:`path_columns` (no columns at all: a batch of no paths)."""
+    if "path" not in c:
+        return []
     return [PathResult(int(c["path"][i]), CODES[int(c["code"][i])], c["x"][i], float(c["residual"][i]),
                        float(c["condition"][i]), int(c["winding"][i]), int(c["steps"][i]),
                        int(c["multiplicity"][i]))

@@ -73,6 +73,9 @@ class Renderer:
     """Shaded pictures of ``surface`` (an :class:`~aspect_dist.surfaces.ImplicitSurface`) from any view."""
 
     def __init__(self, surface):
+        from .rational import implicit_of
+
+        surface = implicit_of(surface)
         self.surface = surface
         self.rays = RayCaster(surface)
         self._gradient = sympy.lambdify(XYZ, list(surface.gradient), "numpy")
@@ -224,7 +227,9 @@ def pictures_at(surface, views, pixels: int = 240, *, executor=None, backend: st
         InvalidInputError: a view is not three finite numbers or has length 0.
     """
     views = np.array([unit_view(V, f"views[{k}]") for k, V in enumerate(views)]).reshape(-1, 3)
-    plan = PicturePlan(surface.to_dict(), int(pixels))
+    from .rational import implicit_of
+
+    plan = PicturePlan(implicit_of(surface).to_dict(), int(pixels))
 
     def work(ex):
         if not len(views):

@@ -33,6 +33,7 @@ from .execution import run_on
 from .events import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
 from .parametric import ParametricSurface
 from .polynomial import PolynomialSystem
+from .rational import RationalSurface
 from .surfaces import XYZ, ImplicitSurface
 
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
@@ -262,7 +263,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     """Every visual event of ``surface``: its arcs on the surface and on the view sphere.
 
     Args:
-        surface: an :class:`ImplicitSurface` or a :class:`ParametricSurface` (local events only).
+        surface: an :class:`ImplicitSurface`, a :class:`ParametricSurface` (local events only) or a
+            :class:`~aspect_dist.rational.RationalSurface` (see :func:`_rational_events`).
         kinds: the event curves to trace (names from :data:`~aspect_dist.events.EVENT_CURVES`);
             default all of them (for a parametric surface the local ones).  A curve that the
             degree rules out (see :mod:`.events`) is not traced.
@@ -283,6 +285,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     """
     from .curves import CRITICAL_MODES, path_estimate, trace_curve
 
+    if isinstance(surface, RationalSurface):
+        return _rational_events(surface, kinds, critical, executor, backend, workers, scheduler, seed, report, stats)
     if isinstance(surface, ImplicitSurface):
         geometry = _ImplicitGeometry(surface)
         names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
@@ -330,6 +334,40 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
         # workers track the paths of the others (the events come out in the order of names)
         with ThreadPoolExecutor(len(names)) as pool:
             return [e for found in pool.map(lambda name: trace(ex, name), names) for e in found]
+
+    return run_on(work, executor, backend, workers, scheduler)
+
+
+def _rational_events(surface: RationalSurface, kinds, critical, executor, backend, workers, scheduler, seed, report,
+                     stats) -> list[VisualEvent]:
+    """The events of a closed rational surface: its local event curves traced in parameter
+    space in each of its four charts (cut at the charts' edges), its multilocal ones on its
+    implicit equation (see :mod:`.rational` for why)."""
+    names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
+    unknown = [k for k in names if k not in EVENT_CURVES]
+    if unknown:
+        raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
+    local = [n for n in names if n in ParametricSurface.EVENT_CURVES]
+    multilocal = [n for n in names if n not in ParametricSurface.EVENT_CURVES]
+    say = report or (lambda line: None)
+
+    def traced(ex, part, names, label):
+        found = {}
+        prefixed = lambda line: say(f"{line} (chart {label})") if label else say(line)
+        events = visual_events(part, kinds=names, critical=critical, executor=ex, seed=seed, report=prefixed,
+                               stats=found)
+        if stats is not None:
+            stats.update({f"{name} in chart {label}" if label else name: st for name, st in found.items()})
+        return events
+
+    def work(ex):
+        parts = [(patch, local, label) for label, patch in surface.charts if local]
+        if multilocal:
+            parts.append((surface.solid, multilocal, ""))
+        if ex.n_workers == 1 or len(parts) == 1:
+            return [e for part in parts for e in traced(ex, *part)]
+        with ThreadPoolExecutor(len(parts)) as pool:
+            return [e for found in pool.map(lambda part: traced(ex, *part), parts) for e in found]
 
     return run_on(work, executor, backend, workers, scheduler)
 

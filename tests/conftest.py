@@ -22,6 +22,13 @@ def data_dir() -> Path:
     return DATA
 
 
+@pytest.fixture
+def quick_connect(monkeypatch):
+    """Connections to a dask scheduler give up after 2 s (for tests of an address where none
+    listens, which would otherwise wait the full connect timeout)."""
+    monkeypatch.setattr("workers.dask_backend.CONNECT_TIMEOUT", "2s")
+
+
 @pytest.fixture(scope="module")
 def dask_cluster():
     """``dask scheduler`` and two ``dask worker`` processes on 127.0.0.1; yields

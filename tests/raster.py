@@ -41,3 +41,77 @@ def raster_topology(surface, view, pixels: int = 200) -> tuple[int, int]:
     _, components = ndimage.label(inside, structure=np.ones((3, 3), dtype=bool))
     _, holes = ndimage.label(hole_pixels(inside))
     return components, holes
+
+
+
+
+
+def _nodes(patch, axis: int, spacing: float) -> np.ndarray:
+    """Parameter values along ``axis`` of a chart whose images are at most ``spacing`` apart
+    (the speed ``|X_u|`` taken as its largest over a few lines across)."""
+    fine = np.linspace(patch.lo[axis], patch.hi[axis], 2001)
+    across = np.linspace(patch.lo[1 - axis], patch.hi[1 - axis], 9)
+    speed = np.zeros(len(fine))
+    for c in across:
+        UV = np.empty((len(fine), 2))
+        UV[:, axis], UV[:, 1 - axis] = fine, c
+        speed = np.maximum(speed, np.linalg.norm(patch.jacobian(UV)[:, :, axis], axis=1))
+    arc = np.concatenate([[0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(fine))])
+    n = int(np.ceil(1.1 * arc[-1] / spacing)) + 1
+    return np.interp(np.linspace(0, arc[-1], n), arc, fine)
+
+
+class ParametricRaster:
+    """The image of a :class:`RationalSurface` from its parametrization alone (no implicit
+    equation, no ray): each chart's grid of points ``X(u, v)``, spaced so that its triangles are
+    smaller than a pixel, is computed once; seen along a view, a pixel (of a grid fitted to the
+    object) is inside where its centre lies in a projected triangle — the criterion of
+    :func:`raster_mask`, which casts a ray through each centre."""
+
+    def __init__(self, surface, pixels: int = 160):
+        grids = []
+        for _, patch in surface.charts:
+            axes = [np.linspace(patch.lo[k], patch.hi[k], 50) for k in range(2)]
+            grids.append(patch.point(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2)))
+        points = np.concatenate(grids)
+        self.centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        self.radius = 1.05 * float(np.linalg.norm(points - self.centre, axis=1).max())
+        self.pixels = pixels
+        self.step = 2 * self.radius / (pixels - 1)
+        triangles = []
+        for _, patch in surface.charts:
+            axes = [_nodes(patch, k, self.step / 2) for k in range(2)]
+            P = patch.point(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2))
+            P = P.reshape(len(axes[0]), len(axes[1]), 3) - self.centre
+            a, b, c, d = P[:-1, :-1], P[1:, :-1], P[1:, 1:], P[:-1, 1:]
+            triangles += [np.stack([a, b, c], -2).reshape(-1, 3, 3), np.stack([a, c, d], -2).reshape(-1, 3, 3)]
+        self.triangles = np.concatenate(triangles)
+
+    def mask(self, view) -> np.ndarray:
+        V = np.asarray(view, dtype=float)
+        basis = image_basis(V / np.linalg.norm(V))
+        A, B, C = ((self.triangles[:, k] @ basis.T + self.radius) / self.step for k in range(3))   # in pixels
+        first, last = np.ceil(np.minimum(np.minimum(A, B), C)), np.maximum(np.maximum(A, B), C)
+        assert (last - first).max() < 1, "a triangle spans more than a pixel"
+        e1, e2 = B - A, C - A
+        det = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
+        inside = np.zeros((self.pixels, self.pixels), dtype=bool)
+        # a triangle narrower than a pixel holds at most the 2 x 2 centres from its lowest corner up
+        for offset in ([0, 0], [1, 0], [0, 1], [1, 1]):
+            ij = first + offset
+            near = np.flatnonzero((ij[:, 0] <= last[:, 0]) & (ij[:, 1] <= last[:, 1]) & (np.abs(det) > 1e-12))
+            ij, r, D = ij[near], ij[near] - A[near], det[near]
+            s = (e2[near, 1] * r[:, 0] - e2[near, 0] * r[:, 1]) / D
+            t = (-e1[near, 1] * r[:, 0] + e1[near, 0] * r[:, 1]) / D
+            hit = (s >= 0) & (t >= 0) & (s + t <= 1)
+            cells = ij[hit].astype(int)
+            cells = cells[((cells >= 0) & (cells < self.pixels)).all(axis=1)]
+            inside[cells[:, 0], cells[:, 1]] = True
+        return inside
+
+    def topology(self, view) -> tuple[int, int]:
+        """``(components, holes)`` of the image seen along ``view``."""
+        inside = self.mask(view)
+        _, components = ndimage.label(inside, structure=np.ones((3, 3), dtype=bool))
+        _, holes = ndimage.label(hole_pixels(inside))
+        return components, holes

@@ -89,7 +89,7 @@ def test_corrupt_checkpoint_is_refused_and_kept(tmp_path, capsys, content, messa
         ad.solve(ad.example_system("katsura5"), checkpoint=checkpoint)
 
 
-def test_checkpoint_survives_a_failed_connection(tmp_path, capsys):
+def test_checkpoint_survives_a_failed_connection(tmp_path, capsys, quick_connect):
     checkpoint = tmp_path / "k5.ckpt"
     ad.solve(ad.example_system("katsura5"), checkpoint=checkpoint)
     before = checkpoint.read_bytes()

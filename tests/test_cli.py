@@ -67,7 +67,7 @@ def test_bad_input_gives_one_error_line_and_exit_2(tmp_path, capsys, text, messa
     (["solve", "cyclic5", "--backend", "dask", "--scheduler", "127.0.0.1"], "tcp://HOST:PORT"),
     (["solve", "cyclic5", "--backend", "mpi"], "mpiexec"),
 ])
-def test_bad_options(capsys, argv, message):
+def test_bad_options(capsys, quick_connect, argv, message):
     try:
         code = main(argv)           # errors found by the solver return 2
     except SystemExit as exc:       # errors found by argparse exit with 2

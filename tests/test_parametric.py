@@ -75,6 +75,8 @@ def test_parametric_checks():
         ParametricSurface("u**2", "v**2", "u + v", ((-0.5, 0.5), (-0.5, 0.5)))
     with pytest.raises(InvalidInputError, match="denominator vanishes"):
         ParametricSurface("1/u", "v", "u", ((-1, 1), (-1, 1)))
+    with pytest.raises(InvalidInputError, match=r"denominator vanishes at \(u, v\) = \(0.5, "):   # the line u = 1/2
+        ParametricSurface("u", "v", "1/((2*u - 1)*(1 + v**2))", ((-1, 1), (-1, 1)))
     with pytest.raises(SystemFormatError, match="rational function"):
         ParametricSurface("sin(u)", "v", "u", ((-1, 1), (-1, 1)))
     with pytest.raises(SystemFormatError, match="only use u, v"):
