@@ -80,6 +80,23 @@ RATIONAL_SURFACES = {
                        "the torus R = 2, r = 1 of 'torus', parametrized by the tangents u, v of the half angles "
                        "about the axis and about the tube: bidegree (2, 2), closed over the real projective "
                        "parameter torus; its implicit equation is torus's"),
+    # x = (μ (c - a cos θ cos φ) + b^2 cos θ) / D, y = b sin θ (a - μ cos φ) / D,
+    # z = b sin φ (c cos θ - μ) / D, D = a - c cos θ cos φ, with a, c, b, μ = 5/2, 3/2, 2, 2
+    "cyclide": ((f"(2*(3/2 - 5/2*{_COS.format(t='u')}*{_COS.format(t='v')}) + 4*{_COS.format(t='u')})"
+                 f"/(5/2 - 3/2*{_COS.format(t='u')}*{_COS.format(t='v')})",
+                 f"2*{_SIN.format(t='u')}*(5/2 - 2*{_COS.format(t='v')})"
+                 f"/(5/2 - 3/2*{_COS.format(t='u')}*{_COS.format(t='v')})",
+                 f"2*{_SIN.format(t='v')}*(3/2*{_COS.format(t='u')} - 2)"
+                 f"/(5/2 - 3/2*{_COS.format(t='u')}*{_COS.format(t='v')})"),
+                "a ring Dupin cyclide, a classic blending surface of geometric design (the image of a torus by an "
+                "inversion; a = 5/2, c = 3/2, b = 2, μ = 2 in the classical parametrization by the angles θ, φ "
+                "with u, v the tangents of their halves), 9 across in x (from -6 to 3) and in y, 7 high, with only "
+                "two mirror planes (y -> -y, z -> -z).  Closed forms: its implicit equation is "
+                "(x^2 + y^2 + z^2)^2 = 4 (5x/2 - 3)^2 + 16 y^2; its lines of curvature are the circles u, v = "
+                "constant, and its parabolic curves are the two circles v = ±1, where the planes "
+                "z = ±(3x/4 - 5/2) touch it all along ((x - 6/5)^2 / (8/5)^2 + y^2 / 4 = 1 in them).  A "
+                "ring whose tube is thick on the side x < 0 and thin on the side x > 0, so that, unlike the "
+                "torus's, its events are hidden in part"),
 }
 
 

@@ -61,6 +61,7 @@ def _nodes(patch, axis: int, spacing: float) -> np.ndarray:
     return np.interp(np.linspace(0, arc[-1], n), arc, fine)
 
 
+
 class ParametricRaster:
     """The image of a :class:`RationalSurface` from its parametrization alone (no implicit
     equation, no ray): each chart's grid of points ``X(u, v)``, spaced so that its triangles are
@@ -69,33 +70,38 @@ class ParametricRaster:
     :func:`raster_mask`, which casts a ray through each centre."""
 
     def __init__(self, surface, pixels: int = 160):
-        grids = []
+        coarse = []
         for _, patch in surface.charts:
             axes = [np.linspace(patch.lo[k], patch.hi[k], 50) for k in range(2)]
-            grids.append(patch.point(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2)))
-        points = np.concatenate(grids)
+            coarse.append(patch.point(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2)))
+        points = np.concatenate(coarse)
         self.centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
         self.radius = 1.05 * float(np.linalg.norm(points - self.centre, axis=1).max())
         self.pixels = pixels
         self.step = 2 * self.radius / (pixels - 1)
-        triangles = []
+        self.grids = []
         for _, patch in surface.charts:
             axes = [_nodes(patch, k, self.step / 2) for k in range(2)]
             P = patch.point(np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2))
-            P = P.reshape(len(axes[0]), len(axes[1]), 3) - self.centre
-            a, b, c, d = P[:-1, :-1], P[1:, :-1], P[1:, 1:], P[:-1, 1:]
-            triangles += [np.stack([a, b, c], -2).reshape(-1, 3, 3), np.stack([a, c, d], -2).reshape(-1, 3, 3)]
-        self.triangles = np.concatenate(triangles)
+            self.grids.append(P.reshape(len(axes[0]), len(axes[1]), 3) - self.centre)
 
     def mask(self, view) -> np.ndarray:
         V = np.asarray(view, dtype=float)
         basis = image_basis(V / np.linalg.norm(V))
-        A, B, C = ((self.triangles[:, k] @ basis.T + self.radius) / self.step for k in range(3))   # in pixels
+        inside = np.zeros((self.pixels, self.pixels), dtype=bool)
+        for grid in self.grids:
+            Q = (grid @ basis.T + self.radius) / self.step                     # in pixels
+            a, b, c, d = Q[:-1, :-1], Q[1:, :-1], Q[1:, 1:], Q[:-1, 1:]
+            for A, B, C in ((a, b, c), (a, c, d)):
+                self._fill(inside, A.reshape(-1, 2), B.reshape(-1, 2), C.reshape(-1, 2))
+        return inside
+
+    def _fill(self, inside, A, B, C) -> None:
+        """Mark the pixel centres inside the triangles ``(A, B, C)`` (in pixel coordinates)."""
         first, last = np.ceil(np.minimum(np.minimum(A, B), C)), np.maximum(np.maximum(A, B), C)
         assert (last - first).max() < 1, "a triangle spans more than a pixel"
         e1, e2 = B - A, C - A
         det = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
-        inside = np.zeros((self.pixels, self.pixels), dtype=bool)
         # a triangle narrower than a pixel holds at most the 2 x 2 centres from its lowest corner up
         for offset in ([0, 0], [1, 0], [0, 1], [1, 1]):
             ij = first + offset
@@ -103,15 +109,18 @@ class ParametricRaster:
             ij, r, D = ij[near], ij[near] - A[near], det[near]
             s = (e2[near, 1] * r[:, 0] - e2[near, 0] * r[:, 1]) / D
             t = (-e1[near, 1] * r[:, 0] + e1[near, 0] * r[:, 1]) / D
-            hit = (s >= 0) & (t >= 0) & (s + t <= 1)
+            hit = (s >= -1e-9) & (t >= -1e-9) & (s + t <= 1 + 1e-9)      # shared edges count for both
             cells = ij[hit].astype(int)
             cells = cells[((cells >= 0) & (cells < self.pixels)).all(axis=1)]
             inside[cells[:, 0], cells[:, 1]] = True
-        return inside
 
     def topology(self, view) -> tuple[int, int]:
-        """``(components, holes)`` of the image seen along ``view``."""
+        """``(components, holes)`` of the image seen along ``view``.  Hole pixels touching at a
+        corner belong to one hole: a hole ends in a cusp of the contour wherever it has one
+        (the aspects ``2c2t1i1h`` of the torus and the cyclide), and the pixels near its tip
+        touch only at corners at every resolution."""
         inside = self.mask(view)
-        _, components = ndimage.label(inside, structure=np.ones((3, 3), dtype=bool))
-        _, holes = ndimage.label(hole_pixels(inside))
+        eight = np.ones((3, 3), dtype=bool)
+        _, components = ndimage.label(inside, structure=eight)
+        _, holes = ndimage.label(hole_pixels(inside), structure=eight)
         return components, holes

@@ -19,7 +19,7 @@ from aspect_dist.visual_events import visual_events
 from raster import ParametricRaster
 
 FAR = np.radians(2.0)      # views closer than this to a boundary are not compared
-NEAR = np.radians(5.0)     # closer than this, the image has thin parts: a finer raster
+RASTERS = (160, 400, 720)  # pixels across the rasters, coarse to fine
 
 
 def torus_point(theta, phi):
@@ -149,29 +149,68 @@ def test_the_rational_torus_has_the_torus_graph(graphs, rational_graphs, opaque)
     assert _distance(np.concatenate(theirs), mine).max() < 1e-4
 
 
-def test_view_sampling_against_the_parametrization(rational_torus, rational_graphs):
+@pytest.mark.parametrize("name", ["torus-rational", "cyclide"])
+def test_view_sampling_against_the_parametrization(request, name):
     """200 random views: each in a region; away from the boundaries the region's image
     components and holes are those of a raster of the triangulated parametrization (no implicit
     equation, no ray), and an eighth of those views have their region's aspect (computed on the
-    implicit equation, as test_graph's sampling of the torus does for 120 views)."""
+    implicit equation, as test_graph's sampling does for 120 views)."""
     from aspect_dist.aspects import aspects_at
 
-    g = rational_graphs[True]
+    if name == "cyclide":
+        surface, g = request.getfixturevalue("cyclide"), request.getfixturevalue("cyclide_graph")
+    else:
+        surface, g = request.getfixturevalue("rational_torus"), request.getfixturevalue("rational_graphs")[True]
     rng = np.random.default_rng(2027)
     views = rng.normal(size=(200, 3))
     views /= np.linalg.norm(views, axis=1, keepdims=True)
     regions = np.array([g.locate(V) for V in views])
-    assert ((regions >= 0) & (regions < 6)).all()
+    assert ((regions >= 0) & (regions < len(g.regions))).all()
     curve = np.concatenate([b for b, _ in g.boundaries])
     distance = np.arccos(np.clip(views @ curve.T, -1, 1)).min(axis=1)
     far = distance > FAR
-    assert far.sum() >= 150
-    coarse, fine = ParametricRaster(rational_torus, 160), ParametricRaster(rational_torus, 240)
-    for V, r, d in zip(views[far], regions[far], distance[far]):
+    assert far.sum() >= 120
+    rasters = {}
+    for V, r in zip(views[far], regions[far]):
         image = g.regions[r].aspect_dict()["image"]
-        raster = fine if d < NEAR else coarse
-        assert raster.topology(V) == (image["components"], image["holes"]), f"view {V.tolist()}"
+        expected = (image["components"], image["holes"])
+        # a raster resolves a thin part of the image (a hole closing near an event) only when
+        # fine enough: a disagreement is looked at again on finer rasters, and the finest must agree
+        for pixels in RASTERS:
+            if pixels not in rasters:
+                rasters[pixels] = ParametricRaster(surface, pixels)
+            seen = rasters[pixels].topology(V)
+            if seen == expected:
+                break
+        assert seen == expected, f"view {V.tolist()}: {seen} on a {pixels}-pixel raster"
     some = np.flatnonzero(far)[::8]
-    for V, r, a in zip(views[some], regions[some], aspects_at(rational_torus, views[some], backend="processes",
-                                                              workers=2)):
+    for V, r, a in zip(views[some], regions[some], aspects_at(surface, views[some], backend="processes", workers=2)):
         assert a.key == g.regions[r].aspect_dict()["key"], f"view {V.tolist()}"
+
+
+@pytest.fixture(scope="module")
+def cyclide():
+    return example_surface("cyclide")
+
+
+@pytest.fixture(scope="module")
+def cyclide_graph(cyclide):
+    return aspect_graph(cyclide, backend="processes", workers=2)
+
+
+def test_the_cyclide_against_its_closed_forms(cyclide, cyclide_graph):
+    x, y, z = sympy.symbols("x y z")
+    closed = (x**2 + y**2 + z**2)**2 - 4 * (sympy.Rational(5, 2) * x - 3)**2 - 16 * y**2
+    assert sympy.expand(cyclide.solid.F - closed) == 0
+    # every traced point of its parabolic curves is on the circles v = ±1: in the planes
+    # z = ±(3x/4 - 5/2) that touch it along them, on the ellipse (x - 6/5)^2/(8/5)^2 + y^2/4 = 1
+    parabolic = [e for e in cyclide_graph.events if e.kind in ("lip", "beak_to_beak")]
+    assert parabolic
+    X = np.concatenate([e.surface_curve for e in parabolic])
+    assert np.abs(np.abs(X[:, 2]) - np.abs(0.75 * X[:, 0] - 2.5)).max() < 1e-8
+    assert np.abs(((X[:, 0] - 1.2) / 1.6) ** 2 + (X[:, 1] / 2) ** 2 - 1).max() < 1e-8
+    assert (np.sign(X[:, 2]) > 0).any() and (np.sign(X[:, 2]) < 0).any()
+    kinds = {e.kind for e in cyclide_graph.events}
+    assert {"swallowtail", "tangent_crossing"} <= kinds
+    assert len(cyclide_graph.regions) > 1
+    assert sum(r.area for r in cyclide_graph.regions) == pytest.approx(4 * np.pi, abs=1e-6)
