@@ -31,7 +31,8 @@ from .visual_events import VisualEvent, visual_events     # eager: the function 
 _LAZY = {
     "CurveArc": "curve_graph", "CurveGraph": "curve_graph", "CurveNode": "curve_graph",
     "trace_curve": "curves", "ImplicitSurface": "surfaces", "SingularSurfaceError": "surfaces",
-    "UnboundedSurfaceError": "surfaces", "ParametricSurface": "parametric", "example_surface": "examples", "surface_names": "examples",
+    "UnboundedSurfaceError": "surfaces", "ParametricSurface": "parametric", "RationalSurface": "rational",
+    "example_surface": "examples", "surface_names": "examples",
     "Aspect": "aspects", "aspect_at": "aspects", "aspects_at": "aspects", "AspectGraph": "graph",
     "Region": "graph", "aspect_graph": "graph", "Renderer": "render", "write_viewer": "viewer",
 }
@@ -55,7 +56,7 @@ __all__ = [
     "TotalDegreeStart", "MultiHomogeneousStart", "Homotopy", "straight_line", "parameter_homotopy",
     "TrackerOptions", "PRESETS", "EndgameOptions", "PathResult", "ReturnCode", "Solution", "SolveResult",
     "solve", "mixed_volume", "example_names", "example_system", "trace_curve", "CurveGraph", "CurveNode", "CurveArc",
-    "ImplicitSurface", "ParametricSurface", "SingularSurfaceError", "UnboundedSurfaceError", "VisualEvent",
+    "ImplicitSurface", "ParametricSurface", "RationalSurface", "SingularSurfaceError", "UnboundedSurfaceError", "VisualEvent",
     "visual_events", "example_surface", "surface_names", "Aspect", "aspect_at", "aspects_at", "AspectGraph",
     "Region", "aspect_graph", "Renderer", "write_viewer",
 ]

@@ -32,13 +32,12 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
-import sympy
 from scipy.spatial import cKDTree
 
 from .errors import InvalidInputError
 from .execution import Batch, TaskKind, run_on
 from .polynomial import PolynomialSystem
-from .rays import RayCaster
+from .rays import ray_caster
 from .surfaces import XYZ
 from .visual_events import project_onto, subdivided
 
@@ -46,6 +45,7 @@ MAX_STEP = 0.003        # largest step of a contour polyline, over the box diago
 HIDDEN_TOL = 1e-6       # ray parameters below -HIDDEN_TOL * diagonal hide a contour point
 SIDE_STEP = 1e-4        # offset, over the diagonal, of the lines cast beside a contour arc
 NEWTON_STEPS = 12
+CUSP_AT_NODE = 1e-7     # a cusp this close to a node of the trace (over the diagonal) is that node
 
 
 @dataclass
@@ -121,14 +121,18 @@ class ContourGeometry:
         II = sum(float(V[i] * V[j]) * surface.hessian[i][j] for i in range(3) for j in range(3))
         self.contour = PolynomialSystem([surface.F, self.G], variables=XYZ).compile()
         self.cusp_system = PolynomialSystem([surface.F, self.G, II], variables=XYZ).compile()
-        self._II = sympy.lambdify(XYZ, II, "numpy")
-        self.rays = RayCaster(surface)
+        self.rays = ray_caster(surface)
 
     def trace(self, seed: int):
+        """The contour generator, swept along the coordinate most nearly orthogonal to ``V``.
+        Along ``V`` itself the sweep could miss the whole curve: seen along the normal of a
+        mirror plane, the contour generator contains that plane's section (``∇F · V`` has the
+        plane's equation as a factor), which a sweep across the plane meets at one instant."""
         from .curves import trace_curve
 
         faces = [] if self.surface.bounded else None
-        return trace_curve([self.surface.F, self.G], XYZ, self.surface.box, faces=faces, seed=seed)
+        return trace_curve([self.surface.F, self.G], XYZ, self.surface.box, faces=faces, seed=seed,
+                           direction=int(np.argmin(np.abs(self.V))))
 
     def densified(self, P: np.ndarray) -> np.ndarray:
         """The polyline ``P`` with points added, on the curve, so that no step exceeds
@@ -138,7 +142,8 @@ class ContourGeometry:
 
     def asymptotic(self, P: np.ndarray) -> np.ndarray:
         """``V^T H V`` at the points ``P``: it vanishes at the cusps."""
-        return np.array([float(self._II(*p)) for p in P])
+        F, J = self.cusp_system.evaluate(P.astype(np.complex128))
+        return F[:, 2].real
 
     def cusp(self, p: np.ndarray) -> np.ndarray | None:
         """Newton's method on ``F = ∇F · V = V^T H V = 0`` from ``p``; None if it does not settle."""
@@ -154,6 +159,12 @@ class ContourGeometry:
                 return y[0].real
         return None
 
+    def is_cusp(self, p: np.ndarray) -> bool:
+        """Whether the contour point ``p`` is a cusp (Newton's method on the cusp equations
+        settles within :data:`CUSP_AT_NODE` of it)."""
+        c = self.cusp(p)
+        return c is not None and float(np.linalg.norm(c - p)) < CUSP_AT_NODE * self.size
+
     def hidden(self, X: np.ndarray) -> np.ndarray:
         """Whether surface lies between each point of ``X`` and the camera (rays along ``+V``)."""
         V = np.broadcast_to(self.V, X.shape)
@@ -165,8 +176,10 @@ class ContourGeometry:
         return ~np.isnan(self.rays.roots(X, V)).all(axis=1)
 
 
-def _with_cusps(geometry: ContourGeometry, P: np.ndarray):
-    """``P`` with its cusp points inserted; returns the polyline and the indices of the cusps."""
+def _with_cusps(geometry: ContourGeometry, P: np.ndarray, cusp_ends=(False, False)):
+    """``P`` with its cusp points inserted; returns the polyline and the indices of the cusps.
+    ``cusp_ends`` says which ends are cusps already (trace nodes): the sign change of
+    ``V^T H V`` at such an end is that cusp, not another."""
     s = geometry.asymptotic(P)
     changes = np.flatnonzero(np.sign(s[1:]) * np.sign(s[:-1]) < 0)
     points, cusps, last = [], [], 0
@@ -176,6 +189,8 @@ def _with_cusps(geometry: ContourGeometry, P: np.ndarray):
         c = geometry.cusp(guess)
         if c is None or np.linalg.norm(c - guess) > np.linalg.norm(P[k + 1] - P[k]):
             c = project_onto(geometry.contour, guess[None])[0]
+        if any(end and np.linalg.norm(c - Q) < CUSP_AT_NODE * geometry.size for end, Q in zip(cusp_ends, P[[0, -1]])):
+            continue
         points.append(P[last:k + 1])
         points.append(c[None])
         cusps.append(k + 1 + len(cusps))
@@ -193,11 +208,13 @@ class _Piece:
 
 
 def _pieces(geometry: ContourGeometry, graph):
-    """The traced arcs cut at their cusps; vertex kinds by id (``joint`` for the trace's nodes)."""
-    kinds = {i: "joint" for i in range(len(graph.nodes))}
+    """The traced arcs cut at their cusps; vertex kinds by id (``joint`` for the trace's nodes,
+    ``cusp`` for a node that is a cusp: when ``V`` is orthogonal to the sweep coordinate, a
+    cusp — where the contour's tangent is ``V`` — is an extremum of that coordinate)."""
+    kinds = {i: "cusp" if geometry.is_cusp(n.point) else "joint" for i, n in enumerate(graph.nodes)}
     pieces = []
     for arc in graph.arcs:
-        P, cusps = _with_cusps(geometry, geometry.densified(arc.points))
+        P, cusps = _with_cusps(geometry, geometry.densified(arc.points), [kinds[i] == "cusp" for i in arc.nodes])
         ids = [arc.nodes[0]]
         for _ in cusps:
             kinds[len(kinds)] = "cusp"
@@ -324,7 +341,8 @@ def _key(vertices: dict, drawn: list, counts: tuple) -> str:
 
 
 def aspect_at(surface, view, *, opaque: bool = True, seed: int = 0) -> Aspect:
-    """The aspect of ``surface`` (an :class:`~aspect_dist.surfaces.ImplicitSurface`) seen along
+    """The aspect of ``surface`` (an :class:`~aspect_dist.surfaces.ImplicitSurface`, or a
+    :class:`~aspect_dist.rational.RationalSurface` through its implicit equation) seen along
     ``view`` (rays travel along ``+view``), computed as described in the module docstring.
 
     Raises:

@@ -23,12 +23,13 @@ over the real projective line ``R ∪ {∞}``, so the surface is the image of a 
   to ``1e-9`` of the box.
 * **What each step uses.**  The local events (parabolic and flecnodal curves, eqs. 5, 6) are
   traced in parameter space, chart by chart, and cut at the charts' edges.  The multilocal ones
-  (eqs. 14–16) are traced on ``F``: in parameter space they live in ``(u_i, v_i)^k`` with the
-  coincident points ``u_1 = u_2`` an excess component of full dimension, and for the rational
-  torus the tangent crossings' system, written with ``X(u_1, v_1)`` and ``X(u_2, v_2)`` over a
-  common denominator, has degrees up to 21 in 7 unknowns, against the quartic's 4, 4, 3, 3, 3
-  in the implicit form.  Occlusion and aspects cast rays against ``F``, whose real points are
-  the surface (checked above), so a ray meets the surface exactly where ``F(P + tV)`` vanishes.
+  (eqs. 14–16) are traced on ``F``: in parameter space a pair of contact points lives in
+  ``(u_1, v_1, u_2, v_2)``, where for the rational torus the tangent-crossing conditions
+  ``N_i · (X_2 - X_1) = 0, det(N_1, N_2, X_2 - X_1) = 0`` over common denominators have total
+  degrees 18, 18, 30 and vanish on the whole diagonal ``(u_1, v_1) = (u_2, v_2)`` (an excess
+  component of dimension 2); the implicit form (eq. 15) has degrees 4, 4, 6, 5, 6, 2 with that
+  component removed.  Occlusion and aspects cast rays against ``F``, whose real points are the
+  surface (checked above), so a ray meets the surface exactly where ``F(P + tV)`` vanishes.
 """
 
 from __future__ import annotations

@@ -9,6 +9,8 @@ where the leading form vanishes, as for a semidefinite one), not a hit, and is d
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import sympy
 
@@ -70,6 +72,18 @@ class RayCaster:
                 t = within(X[rows], V[rows], t, self._box)
             out[rows, :d] = np.sort(t, axis=1)
         return out
+
+
+_CASTERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def ray_caster(surface) -> RayCaster:
+    """The :class:`RayCaster` of ``surface``, built once per surface object (its line
+    coefficients are a sympy expansion, a tenth of a second for a quartic)."""
+    caster = _CASTERS.get(surface)
+    if caster is None:
+        caster = _CASTERS.setdefault(surface, RayCaster(surface))
+    return caster
 
 
 def within(X: np.ndarray, V: np.ndarray, t: np.ndarray, box) -> np.ndarray:

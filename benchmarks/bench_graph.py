@@ -47,11 +47,11 @@ def main() -> None:
             print(f"{name:10} {workers:7d} " + " ".join(f"{g.timings[s]:9.1f}" for s in steps)
                   + f" {total:8.1f} {len(g.regions):7d} {len(keys):7d} {ex.pools:5d} {ex.batches:7d} {ex.tasks:6d} {ex.task_seconds:10.1f}", flush=True)
         traces.append((name, g.completeness))
-    print(f"\n{'example':10} {'curve':17} {'paths':>7} {'critical':>8} {'found by':>8} {'sections':>8} "
+    print(f"\n{'example':10} {'curve':30} {'paths':>7} {'critical':>8} {'found by':>8} {'sections':>8} "
           f"{'proved':>6} {'certified':>9} {'not':>4}")
     for name, completeness in traces:
         for curve, c in completeness["curves"].items():
-            print(f"{name:10} {curve:17} {c['paths']:7d} {c['critical_points']:8d} {completeness['critical_points']:>8} "
+            print(f"{name:10} {curve:30} {c['paths']:7d} {c['critical_points']:8d} {completeness['critical_points']:>8} "
                   f"{'complete' if c['sections_proved_complete'] else 'no':>8} {'yes' if c['proved_complete'] else 'no':>6} "
                   f"{c['certified_points']:9d} {c['uncertified_points']:4d}")
 

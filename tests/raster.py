@@ -62,6 +62,18 @@ def _nodes(patch, axis: int, spacing: float) -> np.ndarray:
 
 
 
+def _in_triangle(P, A, B, C) -> np.ndarray:
+    """Whether each point of ``P`` lies in its triangle ``(A, B, C)`` (edges included, to
+    round-off, so that a point on an edge shared by two triangles counts)."""
+    e1, e2, r = B - A, C - A, P - A
+    det = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
+    ok = np.abs(det) > 1e-12
+    det = np.where(ok, det, 1.0)
+    s = (e2[:, 1] * r[:, 0] - e2[:, 0] * r[:, 1]) / det
+    t = (-e1[:, 1] * r[:, 0] + e1[:, 0] * r[:, 1]) / det
+    return ok & (s >= -1e-9) & (t >= -1e-9) & (s + t <= 1 + 1e-9)
+
+
 class ParametricRaster:
     """The image of a :class:`RationalSurface` from its parametrization alone (no implicit
     equation, no ray): each chart's grid of points ``X(u, v)``, spaced so that its triangles are
@@ -92,27 +104,23 @@ class ParametricRaster:
         for grid in self.grids:
             Q = (grid @ basis.T + self.radius) / self.step                     # in pixels
             a, b, c, d = Q[:-1, :-1], Q[1:, :-1], Q[1:, 1:], Q[:-1, 1:]
-            for A, B, C in ((a, b, c), (a, c, d)):
-                self._fill(inside, A.reshape(-1, 2), B.reshape(-1, 2), C.reshape(-1, 2))
+            first = np.ceil(np.minimum(np.minimum(a, b), np.minimum(c, d)))
+            last = np.maximum(np.maximum(a, b), np.maximum(c, d))
+            assert (last - first).max() < 1, "a cell spans more than a pixel"
+            # a cell narrower than a pixel holds at most the 2 x 2 centres from its lowest corner up
+            cells = np.flatnonzero((first <= last).all(axis=-1).reshape(-1))
+            corners = [q.reshape(-1, 2)[cells] for q in (a, b, c, d)]
+            first, last = first.reshape(-1, 2)[cells], last.reshape(-1, 2)[cells]
+            for offset in ([0, 0], [1, 0], [0, 1], [1, 1]):
+                ij = first + offset
+                keep = (ij <= last).all(axis=1)
+                ij = ij[keep]
+                A, B, C, D = (q[keep] for q in corners)
+                hit = _in_triangle(ij, A, B, C) | _in_triangle(ij, A, C, D)
+                ij = ij[hit].astype(int)
+                ij = ij[((ij >= 0) & (ij < self.pixels)).all(axis=1)]
+                inside[ij[:, 0], ij[:, 1]] = True
         return inside
-
-    def _fill(self, inside, A, B, C) -> None:
-        """Mark the pixel centres inside the triangles ``(A, B, C)`` (in pixel coordinates)."""
-        first, last = np.ceil(np.minimum(np.minimum(A, B), C)), np.maximum(np.maximum(A, B), C)
-        assert (last - first).max() < 1, "a triangle spans more than a pixel"
-        e1, e2 = B - A, C - A
-        det = e1[:, 0] * e2[:, 1] - e2[:, 0] * e1[:, 1]
-        # a triangle narrower than a pixel holds at most the 2 x 2 centres from its lowest corner up
-        for offset in ([0, 0], [1, 0], [0, 1], [1, 1]):
-            ij = first + offset
-            near = np.flatnonzero((ij[:, 0] <= last[:, 0]) & (ij[:, 1] <= last[:, 1]) & (np.abs(det) > 1e-12))
-            ij, r, D = ij[near], ij[near] - A[near], det[near]
-            s = (e2[near, 1] * r[:, 0] - e2[near, 0] * r[:, 1]) / D
-            t = (-e1[near, 1] * r[:, 0] + e1[near, 0] * r[:, 1]) / D
-            hit = (s >= -1e-9) & (t >= -1e-9) & (s + t <= 1 + 1e-9)      # shared edges count for both
-            cells = ij[hit].astype(int)
-            cells = cells[((cells >= 0) & (cells < self.pixels)).all(axis=1)]
-            inside[cells[:, 0], cells[:, 1]] = True
 
     def topology(self, view) -> tuple[int, int]:
         """``(components, holes)`` of the image seen along ``view``.  Hole pixels touching at a

@@ -47,6 +47,16 @@ def test_torus_aspects(torus, latitude, transparent, opaque, holes):
     assert aspect_at(torus, view_at(latitude, 2.1), opaque=True).key == hidden.key
 
 
+def test_a_view_across_the_sweep_coordinate(torus):
+    """Seen along a view orthogonal to x, the coordinate the contour is swept along, each cusp
+    (where the contour's tangent is V) is an extremum of x, so a node of the trace: the aspect is
+    the one seen at any other longitude, not one with a cusp counted twice or a crossing at it."""
+    for latitude in (40, -40, 15):
+        across = aspect_at(torus, view_at(latitude, -np.pi / 2), opaque=True)
+        assert across.key == aspect_at(torus, view_at(latitude, 0.3), opaque=True).key
+        assert abs(across.view[0]) < 1e-15
+
+
 def test_torus_keys_differ_between_bands(torus):
     keys = {aspect_at(torus, view_at(lat), opaque=True).key for lat in (80, 40, 15)}
     assert len(keys) == 3
