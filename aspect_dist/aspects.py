@@ -290,17 +290,36 @@ def _inside(point: np.ndarray, loop_segments: np.ndarray) -> bool:
     return bool(np.count_nonzero(straddle & (x > point[0])) % 2)
 
 
+def _clearances(images: list[np.ndarray], points: np.ndarray) -> np.ndarray:
+    """For the image point ``points[n]`` on arc ``n``, its distance to the nearest other arc."""
+    owner = np.concatenate([np.full(len(I) - 1, n) for n, I in enumerate(images)])
+    A = np.concatenate([I[:-1] for I in images])
+    B = np.concatenate([I[1:] for I in images])
+    out = np.full(len(points), np.inf)
+    for n, p in enumerate(points):
+        other = owner != n
+        d = B[other] - A[other]
+        t = np.clip(np.einsum("si,si->s", p - A[other], d) / np.maximum(np.einsum("si,si->s", d, d), 1e-300), 0, 1)
+        if other.any():
+            out[n] = float(np.linalg.norm(A[other] + t[:, None] * d - p, axis=1).min())
+    return out
+
+
 def _image_topology(geometry: ContourGeometry, basis, arcs, images) -> tuple[int, int]:
-    """Components and holes of the object's image, from the arcs that bound it."""
+    """Components and holes of the object's image, from the arcs that bound it.  The lines
+    cast beside an arc's middle are :data:`SIDE_STEP` of the diagonal away from it, or less
+    where another arc passes nearer (between the two branches leaving a cusp), so that the two
+    sides tested are those of this arc alone."""
     boundary = nx.MultiGraph()
     segments = {}
+    middles = [min(len(Q) // 2, len(Q) - 2) for Q, _ in arcs]
+    clearance = _clearances(images, np.array([(I[k] + I[k + 1]) / 2 for I, k in zip(images, middles)]).reshape(-1, 2))
     for n, ((Q, ends), I) in enumerate(zip(arcs, images)):
-        m = len(Q) // 2
-        k = min(m, len(Q) - 2)
+        k = middles[n]
         tangent = I[k + 1] - I[k]
         normal = np.array([-tangent[1], tangent[0]]) / max(np.linalg.norm(tangent), 1e-300)
         X = (Q[k] + Q[k + 1]) / 2
-        offset = SIDE_STEP * geometry.size * (normal @ basis)
+        offset = max(min(SIDE_STEP, 0.25 * clearance[n] / geometry.size), 1e-9) * geometry.size * (normal @ basis)
         sides = geometry.covered(np.array([X + offset, X - offset]))
         if sides[0] != sides[1]:
             boundary.add_edge(ends[0], ends[1], key=n)

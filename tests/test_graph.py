@@ -71,11 +71,12 @@ def test_torus_bands(graphs, opaque, expected):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", EXAMPLES)
+@pytest.mark.parametrize("name", [n for n in EXAMPLES if n != "torus"])
 def test_view_sampling(graphs, name):
     """120 random views: each located in a region; away from the event curves the aspect seen
     from the view is its region's, and the image's components and holes are those counted on a
-    ray-cast raster."""
+    ray-cast raster.  (The torus's graph is sampled at 200 views through the rational torus,
+    whose graph test_rational finds equal to it.)"""
     g = graphs(name)
     surface = example_surface(name)
     rng = np.random.default_rng(2026)

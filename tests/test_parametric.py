@@ -1,4 +1,5 @@
-"""Parametric surfaces: checks, and the local events of a rational torus against the implicit one."""
+"""Parametric patches: checks, and the parabolic events of a rational torus patch against the implicit
+torus's (its flecnodal ones, over the whole torus, are in test_rational)."""
 
 import numpy as np
 import pytest
@@ -12,11 +13,10 @@ COS_U, SIN_U = "(1 - u**2)/(1 + u**2)", "2*u/(1 + u**2)"
 L = 4.0                              # u in [-L, L]: the longitudes |θ| < 2 atan(L)
 
 
-def rational_torus(seam_outside: bool) -> ParametricSurface:
-    """The torus R = 2, r = 1 with cos θ, sin θ rational in u, and the tube angle φ rational in v:
-    with ``seam_outside`` the missing circle φ = 0 is the outer equator, else the inner one."""
-    cos_v = "(v**2 - 1)/(1 + v**2)" if seam_outside else "(1 - v**2)/(1 + v**2)"
-    sin_v = "2*v/(1 + v**2)"
+def rational_torus() -> ParametricSurface:
+    """The torus R = 2, r = 1 with cos θ, sin θ rational in u, and the tube angle φ rational in v,
+    over a domain that leaves out a strip about θ = π and the inner equator φ = π."""
+    cos_v, sin_v = "(1 - v**2)/(1 + v**2)", "2*v/(1 + v**2)"
     return ParametricSurface(f"(2 + {cos_v})*{COS_U}", f"(2 + {cos_v})*{SIN_U}", sin_v,
                              ((-L, L), (-2, 2)), name="rational torus")
 
@@ -51,21 +51,11 @@ def _longitude_inside(X, margin=0.05):
 
 
 def test_parabolic_events_of_the_rational_and_the_implicit_torus_agree(implicit_events):
-    parametric = visual_events(rational_torus(seam_outside=False), kinds=["parabolic"])
+    parametric = visual_events(rational_torus(), kinds=["parabolic"])
     assert {e.kind for e in parametric} == {"beak_to_beak"}
     X = np.concatenate([e.surface_curve for e in parametric])
     assert np.abs(np.abs(X[:, 2]) - 1).max() < 1e-8 and np.abs(np.hypot(X[:, 0], X[:, 1]) - 2).max() < 1e-8
     _compare(parametric, [e for e in implicit_events if e.kind != "swallowtail"], _longitude_inside)
-
-
-def test_flecnodal_events_of_the_rational_and_the_implicit_torus_agree(implicit_events):
-    # the patch whose seam is the outer equator contains the inner equator, the torus's generic
-    # flecnodal curve.  (Its parabolic circles are flecnodal too, a degenerate double component
-    # that the implicit trace finds and this parametric one does not: compared is the inner equator.)
-    parametric = visual_events(rational_torus(seam_outside=True), kinds=["flecnodal"])
-    assert parametric and {e.kind for e in parametric} == {"swallowtail"}
-    inner = [e for e in implicit_events if e.kind == "swallowtail" and abs(e.surface_curve[0, 2]) < 0.5]
-    _compare(parametric, inner, _longitude_inside)
 
 
 def test_parametric_checks():
