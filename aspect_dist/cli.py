@@ -82,8 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
                             description="Trace every visual event curve of a smooth algebraic surface, on "
                             "the surface and on the view sphere (Sect. 2, 3.1; App. B).")
     events.add_argument("surface", metavar="SURFACE",
-                        help="an implicit polynomial in x, y, z, a built-in surface name (e.g. torus) or a "
-                        "JSON file {\"implicit\": F, \"box\": [LO, HI]}")
+                        help="an implicit polynomial in x, y, z, a built-in surface name (e.g. torus, "
+                        "torus-rational) or a JSON file {\"implicit\": F, \"box\": [LO, HI]} or {\"parametric\": "
+                        "[X, Y, Z], \"parameters\": [\"u\", \"v\"], \"domain\": [[u_lo, u_hi], [v_lo, v_hi]]} (without "
+                        "a domain: a closed rational surface)")
     events.add_argument("--out", required=True, metavar="DIR", help="write DIR/events.json and DIR/events.png")
     events.add_argument("--box", nargs=2, type=float, default=None, metavar=("LO", "HI"),
                         help="study the surface inside [LO, HI]^3 (needed when it is not bounded)")
@@ -104,8 +106,8 @@ def build_parser() -> argparse.ArgumentParser:
                            "visual events, occlusion, view sphere regions, aspects; writes "
                            "DIR/aspect_graph.json, DIR/aspect_graph.graphml, figures and the interactive "
                            "viewer DIR/aspect_graph.html.")
-    graph.add_argument("surface", metavar="SURFACE", help="an implicit polynomial in x, y, z, a built-in surface name (e.g. torus) or a JSON file "
-                       "{\"implicit\": F, \"box\": [LO, HI]}")
+    graph.add_argument("surface", metavar="SURFACE", help="as for events; a parametric surface must be closed "
+                       "(no domain)")
     graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
     graph.add_argument("--transparent", action="store_true", help="keep the occluded events (a transparent object)")
     graph.add_argument("--kinds", default=None, help="the event curves to trace (default all)")
