@@ -37,6 +37,7 @@ from scipy.spatial import cKDTree
 from .errors import InvalidInputError
 from .execution import Batch, TaskKind, run_on
 from .polynomial import PolynomialSystem
+from .rational import implicit_of
 from .rays import ray_caster
 from .surfaces import XYZ
 from .visual_events import project_onto, subdivided
@@ -142,8 +143,7 @@ class ContourGeometry:
 
     def asymptotic(self, P: np.ndarray) -> np.ndarray:
         """``V^T H V`` at the points ``P``: it vanishes at the cusps."""
-        F, J = self.cusp_system.evaluate(P.astype(np.complex128))
-        return F[:, 2].real
+        return self.cusp_system.evaluate(P.astype(np.complex128))[0][:, 2].real
 
     def cusp(self, p: np.ndarray) -> np.ndarray | None:
         """Newton's method on ``F = ∇F · V = V^T H V = 0`` from ``p``; None if it does not settle."""
@@ -298,10 +298,10 @@ def _clearances(images: list[np.ndarray], points: np.ndarray) -> np.ndarray:
     out = np.full(len(points), np.inf)
     for n, p in enumerate(points):
         other = owner != n
-        d = B[other] - A[other]
-        t = np.clip(np.einsum("si,si->s", p - A[other], d) / np.maximum(np.einsum("si,si->s", d, d), 1e-300), 0, 1)
         if other.any():
-            out[n] = float(np.linalg.norm(A[other] + t[:, None] * d - p, axis=1).min())
+            a, d = A[other], B[other] - A[other]
+            t = np.clip(np.einsum("si,si->s", p - a, d) / np.maximum(np.einsum("si,si->s", d, d), 1e-300), 0, 1)
+            out[n] = float(np.linalg.norm(a + t[:, None] * d - p, axis=1).min())
     return out
 
 
@@ -367,8 +367,6 @@ def aspect_at(surface, view, *, opaque: bool = True, seed: int = 0) -> Aspect:
     Raises:
         InvalidInputError: ``view`` is not three finite numbers or has length 0.
     """
-    from .rational import implicit_of
-
     V = unit_view(view)
     basis = image_basis(V)
     geometry = ContourGeometry(implicit_of(surface), V)
@@ -476,8 +474,6 @@ def aspects_at(surface, views, *, opaque: bool = True, executor=None, backend: s
         InvalidInputError: a view is not three finite numbers or has length 0.
     """
     views = np.array([unit_view(V, f"views[{k}]") for k, V in enumerate(views)]).reshape(-1, 3)
-    from .rational import implicit_of
-
     plan = AspectPlan(implicit_of(surface).to_dict(), bool(opaque), int(seed))
 
     def work(ex):

@@ -166,7 +166,8 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
         report: called with one line of text as each step starts and ends.
 
     Raises:
-        InvalidInputError: ``surface`` is not an implicit surface, or ``kinds`` names an unknown curve.
+        InvalidInputError: ``surface`` is neither an implicit nor a closed rational surface (a
+            patch over a domain bounds no solid), or ``kinds`` names an unknown curve.
     """
     from .sphere import decompose_sphere
     from .parametric import ParametricSurface

@@ -39,11 +39,13 @@ from itertools import combinations_with_replacement
 
 import numpy as np
 import sympy
+from scipy.spatial import cKDTree
 from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from .errors import InvalidInputError
 from .parametric import UV, ParametricSurface
+from .rays import RayCaster
 from .surfaces import XYZ, ImplicitSurface, SingularSurfaceError, _expression
 
 CHART = 1.3              # the charts |u| <= c and |1/u| <= 1/c (and the same for v)
@@ -82,8 +84,7 @@ class RationalSurface:
     variables = UV
     EVENT_CURVES = ParametricSurface.EVENT_CURVES
 
-    def __init__(self, X, Y, Z, *, name: str | None = None, seed: int = 0, _implicit=None):
-        u, v = UV
+    def __init__(self, X, Y, Z, *, name: str | None = None, seed: int = 0, _solid=None):
         self.expressions = [sympy.nsimplify(sympy.together(_expression(c, f"surface: coordinate {k}")), rational=True)
                             for k, c in zip("XYZ", (X, Y, Z))]
         self.name = name or "rational surface"
@@ -108,13 +109,15 @@ class RationalSurface:
                                         f"chart {label}, where {where}, {what}; give a domain to describe a "
                                         "patch") from None
             self.charts.append((label, patch))
-        F = _implicit if _implicit is not None else implicit_equation(self.charts[0][1])
-        try:
-            self.solid = ImplicitSurface(F, name=self.name, seed=seed)
-        except SingularSurfaceError as exc:
-            raise SingularSurfaceError(f"surface: the implicit equation {F} = 0 of the parametrization is singular "
-                                       f"({str(exc).removeprefix('surface: ')})") from None
-        if _implicit is None:
+        if _solid is not None:             # rebuilt from to_dict(): checked when first built
+            self.solid = _solid
+        else:
+            F = implicit_equation(self.charts[0][1])
+            try:
+                self.solid = ImplicitSurface(F, name=self.name, seed=seed)
+            except SingularSurfaceError as exc:
+                raise SingularSurfaceError(f"surface: the implicit equation {F} = 0 of the parametrization is "
+                                           f"singular ({str(exc).removeprefix('surface: ')})") from None
             self._check_image()
         self.box, self.bounded = self.solid.box, True
 
@@ -128,8 +131,6 @@ class RationalSurface:
             G = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 2)
             grids.append(G)
             images.append(patch.point(G))
-        from scipy.spatial import cKDTree
-
         nearest = [cKDTree(I).query(points) for I in images]
         which = np.argmin(np.array([d for d, _ in nearest]), axis=0)
         UVs = np.array([grids[c][nearest[c][1][k]] for k, c in enumerate(which)])
@@ -141,8 +142,6 @@ class RationalSurface:
         return which, UVs, left
 
     def _check_image(self) -> None:
-        from .rays import RayCaster
-
         rng = np.random.default_rng(self.seed)
         lo, hi = self.solid.box
         size = float(np.linalg.norm(hi - lo))
@@ -167,8 +166,9 @@ class RationalSurface:
 
     @classmethod
     def from_dict(cls, d: dict) -> "RationalSurface":
-        """The surface described by :meth:`to_dict` (its implicit equation not recomputed)."""
-        return cls(*d["coordinates"], name=d["name"], _implicit=d["implicit"]["equation"])
+        """The surface described by :meth:`to_dict`, its implicit equation taken from there
+        rather than interpolated and checked again."""
+        return cls(*d["coordinates"], name=d["name"], _solid=ImplicitSurface.from_dict(d["implicit"]))
 
     def __repr__(self) -> str:
         return f"RationalSurface({self.name!r}, implicit degree {self.solid.degree})"

@@ -25,6 +25,7 @@ import sympy
 
 from .aspects import HIDDEN_TOL, unit_view
 from .execution import Batch, TaskKind, run_on
+from .rational import implicit_of
 from .rays import RayCaster, within
 from .surfaces import XYZ
 from .view_maps import LIGHT, frame_about
@@ -73,8 +74,6 @@ class Renderer:
     """Shaded pictures of ``surface`` (an :class:`~aspect_dist.surfaces.ImplicitSurface`) from any view."""
 
     def __init__(self, surface):
-        from .rational import implicit_of
-
         surface = implicit_of(surface)
         self.surface = surface
         self.rays = RayCaster(surface)
@@ -227,8 +226,6 @@ def pictures_at(surface, views, pixels: int = 240, *, executor=None, backend: st
         InvalidInputError: a view is not three finite numbers or has length 0.
     """
     views = np.array([unit_view(V, f"views[{k}]") for k, V in enumerate(views)]).reshape(-1, 3)
-    from .rational import implicit_of
-
     plan = PicturePlan(implicit_of(surface).to_dict(), int(pixels))
 
     def work(ex):

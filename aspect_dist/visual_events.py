@@ -352,8 +352,10 @@ def _rational_events(surface: RationalSurface, kinds, critical, executor, backen
     say = report or (lambda line: None)
 
     def traced(ex, part, names, label):
+        def prefixed(line):
+            say(f"{line} (chart {label})" if label else line)
+
         found = {}
-        prefixed = lambda line: say(f"{line} (chart {label})") if label else say(line)
         events = visual_events(part, kinds=names, critical=critical, executor=ex, seed=seed, report=prefixed,
                                stats=found)
         if stats is not None:
