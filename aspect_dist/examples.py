@@ -71,23 +71,19 @@ SURFACES = {
 
 # cos, sin of an angle as rational functions of the tangent of its half: t = tan(θ/2) runs over
 # the real projective line (t = ∞ is θ = π) as θ goes once round
-_COS, _SIN = "(1 - {t}**2)/(1 + {t}**2)", "2*{t}/(1 + {t}**2)"
+_CU, _SU, _CV, _SV = (f.format(t=t) for t in "uv" for f in ("(1 - {t}**2)/(1 + {t}**2)", "2*{t}/(1 + {t}**2)"))
 
 # Built-in closed rational surfaces: name -> ((X, Y, Z) in u, v, description)
 RATIONAL_SURFACES = {
-    "torus-rational": ((f"(2 + {_COS.format(t='v')})*{_COS.format(t='u')}",
-                        f"(2 + {_COS.format(t='v')})*{_SIN.format(t='u')}", _SIN.format(t="v")),
+    "torus-rational": ((f"(2 + {_CV})*{_CU}", f"(2 + {_CV})*{_SU}", _SV),
                        "the torus R = 2, r = 1 of 'torus', parametrized by the tangents u, v of the half angles "
                        "about the axis and about the tube: bidegree (2, 2), closed over the real projective "
                        "parameter torus; its implicit equation is torus's"),
     # x = (μ (c - a cos θ cos φ) + b^2 cos θ) / D, y = b sin θ (a - μ cos φ) / D,
     # z = b sin φ (c cos θ - μ) / D, D = a - c cos θ cos φ, with a, c, b, μ = 5/2, 3/2, 2, 2
-    "cyclide": ((f"(2*(3/2 - 5/2*{_COS.format(t='u')}*{_COS.format(t='v')}) + 4*{_COS.format(t='u')})"
-                 f"/(5/2 - 3/2*{_COS.format(t='u')}*{_COS.format(t='v')})",
-                 f"2*{_SIN.format(t='u')}*(5/2 - 2*{_COS.format(t='v')})"
-                 f"/(5/2 - 3/2*{_COS.format(t='u')}*{_COS.format(t='v')})",
-                 f"2*{_SIN.format(t='v')}*(3/2*{_COS.format(t='u')} - 2)"
-                 f"/(5/2 - 3/2*{_COS.format(t='u')}*{_COS.format(t='v')})"),
+    "cyclide": ((f"(2*(3/2 - 5/2*{_CU}*{_CV}) + 4*{_CU})/(5/2 - 3/2*{_CU}*{_CV})",
+                 f"2*{_SU}*(5/2 - 2*{_CV})/(5/2 - 3/2*{_CU}*{_CV})",
+                 f"2*{_SV}*(3/2*{_CU} - 2)/(5/2 - 3/2*{_CU}*{_CV})"),
                 "a ring Dupin cyclide, a classic blending surface of geometric design (the image of a torus by an "
                 "inversion; a = 5/2, c = 3/2, b = 2, μ = 2 in the classical parametrization by the angles θ, φ "
                 "with u, v the tangents of their halves), 9 across in x (from -6 to 3) and in y, 7 high, with only "

@@ -171,21 +171,18 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
     """
     from .sphere import decompose_sphere
     from .parametric import ParametricSurface
-    from .rational import RationalSurface
+    from .rational import RationalSurface, implicit_of
     from .surfaces import ImplicitSurface
     from .visibility import occlusion_pieces
     from .visual_events import completeness as completeness_of, visual_events
 
-    if isinstance(surface, RationalSurface):
-        solid = surface.solid           # its implicit equation: rays and contours (see .rational)
-    elif isinstance(surface, ImplicitSurface):
-        solid = surface
-    elif isinstance(surface, ParametricSurface):
+    if isinstance(surface, ParametricSurface):
         raise InvalidInputError("surface: a parametric patch over a domain bounds no solid, so it has no aspect graph "
                                 "here; give a closed parametrization without a domain (a RationalSurface)")
-    else:
+    if not isinstance(surface, (ImplicitSurface, RationalSurface)):
         raise InvalidInputError(f"surface: the aspect graph needs an ImplicitSurface or a closed RationalSurface, "
                                 f"got {type(surface).__name__}")
+    solid = implicit_of(surface)        # a rational surface's rays and contours: its implicit equation
     say = report or (lambda line: None)
 
     def work(ex):

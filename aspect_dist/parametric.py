@@ -202,10 +202,7 @@ class ParametricSurface:
 
     def tangent_vectors(self, UVs: np.ndarray, PQs: np.ndarray) -> np.ndarray:
         """Unit vectors along ``p X_u + q X_v``."""
-        out = np.empty((len(UVs), 3))
-        for k, ((a, b), (p, q)) in enumerate(zip(UVs, PQs)):
-            Xu, Xv = (np.asarray(t, dtype=float) for t in self._tangents(a, b))
-            out[k] = p * Xu + q * Xv
+        out = np.einsum("kia,ka->ki", self.jacobian(UVs), np.asarray(PQs, dtype=float))
         return out / np.linalg.norm(out, axis=1, keepdims=True)
 
     def asymptotic(self, UVs: np.ndarray) -> np.ndarray:

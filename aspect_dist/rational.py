@@ -134,11 +134,12 @@ class RationalSurface:
         nearest = [cKDTree(I).query(points) for I in images]
         which = np.argmin(np.array([d for d, _ in nearest]), axis=0)
         UVs = np.array([grids[c][nearest[c][1][k]] for k, c in enumerate(which)])
+        left = np.empty(len(points))
         for c in np.unique(which):
             rows = which == c
-            UVs[rows] = self.charts[c][1].nearest_parameters(points[rows], UVs[rows])
-        left = np.array([np.linalg.norm(self.charts[c][1].point(p[None])[0] - x)
-                         for c, p, x in zip(which, UVs, points)])
+            patch = self.charts[c][1]
+            UVs[rows] = patch.nearest_parameters(points[rows], UVs[rows])
+            left[rows] = np.linalg.norm(patch.point(UVs[rows]) - points[rows], axis=1)
         return which, UVs, left
 
     def _check_image(self) -> None:
