@@ -11,30 +11,31 @@ the view sphere (:mod:`.view_maps`), the figures and the interactive viewer page
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
-from .execution import Executor, InProcessExecutor, executor
-from .polynomial import PolynomialSystem
-from .evaluation import CompiledSystem
-from .phc import parse_phc, read_phc, write_phc
-from .start_systems import MultiHomogeneousStart, TotalDegreeStart
-from .homotopy import Homotopy, parameter_homotopy, straight_line
-from .tracker import PRESETS, TrackerOptions
-from .endgame import EndgameOptions
-from .path_result import PathResult, ReturnCode
-from .result import Solution, SolveResult
-from .solve import solve
-from .mixed_cells import mixed_volume
-from .examples import example_names, example_system
-from .visual_events import VisualEvent, visual_events     # eager: the function shares its module's name
+from .continuation.execution import Executor, InProcessExecutor, executor
+from .continuation.polynomial import PolynomialSystem
+from .continuation.evaluation import CompiledSystem
+from .continuation.phc import parse_phc, read_phc, write_phc
+from .continuation.start.bezout import MultiHomogeneousStart, TotalDegreeStart
+from .continuation.homotopy import Homotopy, parameter_homotopy, straight_line
+from .continuation.tracker import PRESETS, TrackerOptions
+from .continuation.endgame import EndgameOptions
+from .continuation.path_result import PathResult, ReturnCode
+from .continuation.result import Solution, SolveResult
+from .continuation.solve import solve
+from .continuation.start.mixed_cells import mixed_volume
+from .surfaces.examples import example_names, example_system
+from .events.tracing import VisualEvent, visual_events     # eager: the function shares its module's name
 
 # The geometry (curve tracing, surfaces, events, aspects, graphs) is imported on first use, so
 # that a solve does not pay for what it does not run (networkx, scipy.spatial).
 _LAZY = {
-    "CurveArc": "curve_graph", "CurveGraph": "curve_graph", "CurveNode": "curve_graph",
-    "trace_curve": "curves", "ImplicitSurface": "surfaces", "SingularSurfaceError": "surfaces",
-    "UnboundedSurfaceError": "surfaces", "ParametricSurface": "parametric", "RationalSurface": "rational",
-    "example_surface": "examples", "surface_names": "examples",
-    "Aspect": "aspects", "aspect_at": "aspects", "aspects_at": "aspects", "AspectGraph": "graph",
-    "Region": "graph", "aspect_graph": "graph", "Renderer": "render", "write_viewer": "viewer",
+    "CurveArc": "curves.curve_graph", "CurveGraph": "curves.curve_graph", "CurveNode": "curves.curve_graph",
+    "trace_curve": "curves.tracer", "ImplicitSurface": "surfaces.implicit", "SingularSurfaceError": "surfaces.implicit",
+    "UnboundedSurfaceError": "surfaces.implicit", "ParametricSurface": "surfaces.parametric",
+    "RationalSurface": "surfaces.rational", "example_surface": "surfaces.examples", "surface_names": "surfaces.examples",
+    "Aspect": "graph.aspects", "aspect_at": "graph.aspects", "aspects_at": "graph.aspects",
+    "AspectGraph": "graph.aspect_graph", "Region": "graph.aspect_graph", "aspect_graph": "graph.aspect_graph",
+    "Renderer": "pictures.render", "write_viewer": "pictures.viewer",
 }
 
 

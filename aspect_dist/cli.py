@@ -144,8 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
 def load_surface(text: str, box=None, seed: int = 0):
     """A surface from the command line: a built-in name, a JSON file (implicit or parametric, see
     :func:`parametric_from_spec`), or an implicit polynomial."""
-    from .examples import RATIONAL_SURFACES, SURFACES, example_surface
-    from .surfaces import ImplicitSurface
+    from .surfaces.examples import RATIONAL_SURFACES, SURFACES, example_surface
+    from .surfaces.implicit import ImplicitSurface
 
     if text in RATIONAL_SURFACES:
         return example_surface(text, seed)
@@ -173,14 +173,14 @@ def load_surface(text: str, box=None, seed: int = 0):
 
 def parametric_from_spec(spec: dict, name: str, seed: int, source: str):
     """``{"parametric": [X, Y, Z], "parameters": ["u", "v"], "domain": [[u_lo, u_hi], [v_lo, v_hi]]}``:
-    a :class:`~aspect_dist.parametric.ParametricSurface` patch over the domain, or without a
-    domain a closed :class:`~aspect_dist.rational.RationalSurface`.  ``parameters`` (default
+    a :class:`~aspect_dist.surfaces.parametric.ParametricSurface` patch over the domain, or without a
+    domain a closed :class:`~aspect_dist.surfaces.rational.RationalSurface`.  ``parameters`` (default
     ``u, v``) name the two parameters the coordinates use."""
     import sympy
 
-    from .parametric import UV, ParametricSurface
-    from .polynomial import parse_polynomial
-    from .rational import RationalSurface
+    from .surfaces.parametric import UV, ParametricSurface
+    from .continuation.polynomial import parse_polynomial
+    from .surfaces.rational import RationalSurface
 
     coords, names = spec["parametric"], spec.get("parameters", ["u", "v"])
     if not (isinstance(coords, list) and len(coords) == 3 and all(isinstance(c, str) for c in coords)):
@@ -205,8 +205,8 @@ def parametric_from_spec(spec: dict, name: str, seed: int, source: str):
 
 
 def _load_system(file: str):
-    from .examples import example_names, example_system
-    from .phc import read_phc
+    from .surfaces.examples import example_names, example_system
+    from .continuation.phc import read_phc
 
     path = Path(file)
     if path.exists():
@@ -242,7 +242,7 @@ def _on_executor(args, work) -> int:
 
 
 def _solve(args) -> int:
-    from .solve import MAX_PATHS, make_plan, solve_plan
+    from .continuation.solve import MAX_PATHS, make_plan, solve_plan
 
     groups = None
     if args.groups is not None:
@@ -273,7 +273,7 @@ def _report_solve(args, started: float, result) -> int:
 
 
 def _curve(args) -> int:
-    from .curves import trace_curve
+    from .curves.tracer import trace_curve
 
     variables = [v.strip() for v in args.vars.split(",") if v.strip()]
     return _on_executor(args, lambda ex: _report_curve(args, trace_curve(
@@ -290,7 +290,7 @@ def _report_curve(args, graph) -> int:
 
 
 def _events(args) -> int:
-    from .visual_events import visual_events
+    from .events.tracing import visual_events
 
     surface = load_surface(args.surface, None if args.box is None else tuple(args.box), args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
@@ -303,8 +303,8 @@ def _events(args) -> int:
 
 
 def _write_events(args, out: Path, surface, started: float, events, stats) -> int:
-    from .figures import events_figure
-    from .visual_events import completeness, events_to_json
+    from .pictures.figures import events_figure
+    from .events.tracing import completeness, events_to_json
 
     (out / "events.json").write_text(events_to_json(surface, events, completeness(stats, args.critical)) + "\n")
     figure = events_figure(surface, events, out / "events.png")
@@ -326,9 +326,9 @@ def _output_directory(text: str) -> Path:
 
 
 def _graph(args) -> int:
-    from .graph import aspect_graph
-    from .plain import read_json
-    from .visual_events import load_events
+    from .graph.aspect_graph import aspect_graph
+    from .continuation.plain import read_json
+    from .events.tracing import load_events
 
     surface = load_surface(args.surface, None, args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
@@ -342,8 +342,8 @@ def _graph(args) -> int:
 
 
 def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
-    from .figures import aspects_figure, events_figure, regions_figure
-    from .viewer import write_viewer
+    from .pictures.figures import aspects_figure, events_figure, regions_figure
+    from .pictures.viewer import write_viewer
 
     written = graph.write(out)
     written.append(events_figure(surface, graph.events, out / "surface.png"))
@@ -363,7 +363,7 @@ def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
 
 
 def _aspect(args) -> int:
-    from .aspects import aspect_at
+    from .graph.aspects import aspect_at
 
     surface = load_surface(args.surface, None, args.seed)
     print(json.dumps(aspect_at(surface, args.view, opaque=not args.transparent, seed=args.seed).to_dict()))
@@ -371,16 +371,16 @@ def _aspect(args) -> int:
 
 
 def _locate(args) -> int:
-    from .graph import AspectGraph
+    from .graph.aspect_graph import AspectGraph
 
     print(AspectGraph.read(args.graph).locate(args.view))
     return 0
 
 
 def _view(args) -> int:
-    from .graph import AspectGraph
-    from .rational import surface_from_dict
-    from .viewer import write_viewer
+    from .graph.aspect_graph import AspectGraph
+    from .surfaces.rational import surface_from_dict
+    from .pictures.viewer import write_viewer
 
     directory = Path(args.directory)
     if not directory.is_dir():

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_curves.py [--backend serial] [--workers N]
 
-Eq. (12) (App. B.1.2, ``aspect_dist.events.parabolic_equation``); with ``F = 0`` it is the
+Eq. (12) (App. B.1.2, ``aspect_dist.events.equations.parabolic_equation``); with ``F = 0`` it is the
 parabolic curve, here known in closed form: the circles ``z = ±r``, ``x² + y² = R²``.
 Prints the total time, the paths solved and branches marched, the time per arc,
 and the distance of the traced points to the closed form.
@@ -17,8 +17,8 @@ import numpy as np
 import sympy
 
 from aspect_dist import PolynomialSystem, solve
-from aspect_dist.curves import trace_curve
-from aspect_dist.events import parabolic_equation
+from aspect_dist.curves.tracer import trace_curve
+from aspect_dist.events.equations import parabolic_equation
 
 R, r = 2, 1
 

@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from aspect_dist import example_system
-from aspect_dist.evaluation import evaluate_numpy
+from aspect_dist.continuation.evaluation import evaluate_numpy
 
 
 def best_of(fn, repeats: int) -> float:

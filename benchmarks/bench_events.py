@@ -7,7 +7,7 @@ For each surface and worker count, traces the event curves and prints, per curve
 solved (every start path of every polynomial solve of the trace), the branches marched, the arcs
 found and the seconds; then the total.  ``lumpy`` is a quartic of our own without symmetry (a
 Cassini peanut of revolution with odd terms added).  Cusp crossings and triple points need
-degree 5 and 6 (see ``aspect_dist.events``): a quartic has none, and they cost nothing here.
+degree 5 and 6 (see ``aspect_dist.events.equations``): a quartic has none, and they cost nothing here.
 One worker is the serial backend, more are the processes backend.
 """
 
@@ -17,9 +17,9 @@ import argparse
 import time
 
 from aspect_dist import PolynomialSystem, solve
-from aspect_dist.examples import example_surface
-from aspect_dist.surfaces import ImplicitSurface
-from aspect_dist.visual_events import visual_events
+from aspect_dist.surfaces.examples import example_surface
+from aspect_dist.surfaces.implicit import ImplicitSurface
+from aspect_dist.events.tracing import visual_events
 
 LUMPY = "(x**2+y**2+z**2)**2 + 2*(x**2+y**2) - 2*z**2 - 1.0736 + 0.3*x*z**2 + 0.2*x*y + 0.1*y*z + 0.15*x**3"
 

@@ -27,8 +27,8 @@ def measure(backend: str, workers: int, n_tasks: int) -> dict | None:
     import numpy as np
 
     import aspect_dist as ad
-    from aspect_dist.execution import Batch
-    from aspect_dist.solve import TRACK, make_plan
+    from aspect_dist.continuation.execution import Batch
+    from aspect_dist.continuation.solve import TRACK, make_plan
 
     ad.solve(["x^2 - 1"])                                   # the kernels, compiled or loaded
     _, plan = make_plan(["x^2 - 1"])

@@ -1,7 +1,7 @@
 """The scheduled executor: batches cut into tasks, run on a backend, retried, checkpointed.
 
 The result never depends on the backend or the number of workers: every item of a batch is
-computed from the plan and its own row alone (:class:`aspect_dist.execution.TaskKind`), and
+computed from the plan and its own row alone (:class:`aspect_dist.continuation.execution.TaskKind`), and
 the items' results are put back in item order.
 """
 
@@ -14,8 +14,8 @@ import msgpack
 import numpy as np
 
 from aspect_dist.errors import SolveError
-from aspect_dist.execution import Batch, Executor, unpack_columns
-from aspect_dist.tasks import PlanMissing
+from aspect_dist.continuation.execution import Batch, Executor, unpack_columns
+from aspect_dist.continuation.tasks import PlanMissing
 
 from .checkpoint import Checkpoint
 
@@ -50,7 +50,7 @@ def _progress_bar(label: str | None, total: int, initial: int):
 
 
 class ScheduledExecutor(Executor):
-    """An :class:`~aspect_dist.execution.Executor` on a :class:`workers.Backend`, for a run.
+    """An :class:`~aspect_dist.continuation.execution.Executor` on a :class:`workers.Backend`, for a run.
 
     Opening it (``with``, or the first batch) starts the backend — one pool, one cluster, one
     MPI executor for every batch of the run; under MPI the ranks other than 0 serve tasks

@@ -54,8 +54,8 @@ def dask_cluster():
 @pytest.fixture(scope="session")
 def torus_events():
     """The torus's local events (serial) and the statistics of their traces."""
-    from aspect_dist.examples import example_surface
-    from aspect_dist.visual_events import visual_events
+    from aspect_dist.surfaces.examples import example_surface
+    from aspect_dist.events.tracing import visual_events
 
     stats = {}
     return visual_events(example_surface("torus"), kinds=["parabolic", "flecnodal"], stats=stats), stats
@@ -64,9 +64,9 @@ def torus_events():
 @pytest.fixture(scope="session")
 def graphs():
     """Aspect graphs by (example, opaque), the events of each example traced once."""
-    from aspect_dist.examples import example_surface
-    from aspect_dist.graph import aspect_graph
-    from aspect_dist.visual_events import visual_events
+    from aspect_dist.surfaces.examples import example_surface
+    from aspect_dist.graph.aspect_graph import aspect_graph
+    from aspect_dist.events.tracing import visual_events
 
     events, cache = {}, {}
 

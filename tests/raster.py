@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from aspect_dist.aspects import image_basis
-from aspect_dist.rays import RayCaster
+from aspect_dist.graph.aspects import image_basis
+from aspect_dist.surfaces.rays import RayCaster
 
 
 def raster_mask(surface, view, pixels: int = 200):

@@ -7,7 +7,7 @@ from typing import Iterator, Mapping
 
 
 class Backend(ABC):
-    """Runs tasks (:func:`aspect_dist.tasks.run_task`) on some workers, for a whole run.
+    """Runs tasks (:func:`aspect_dist.continuation.tasks.run_task`) on some workers, for a whole run.
 
     A backend must provide:
 
@@ -52,7 +52,7 @@ def prepare_worker() -> None:
     compiled kernels loaded before the first task."""
     from threadpoolctl import threadpool_limits
 
-    from aspect_dist.tasks import warm_up
+    from aspect_dist.continuation.tasks import warm_up
 
     threadpool_limits(1)
     warm_up()

@@ -1,7 +1,7 @@
 """dask ``distributed``: a ``LocalCluster`` started for the run, or an existing scheduler.
 
 Nothing is registered on the workers: a task brings its plan along the first time a worker
-needs it (:mod:`aspect_dist.tasks`), so a worker killed at any moment, and the fresh one its
+needs it (:mod:`aspect_dist.continuation.tasks`), so a worker killed at any moment, and the fresh one its
 nanny starts, only cost the tasks dask then runs again.
 """
 
@@ -11,7 +11,7 @@ import logging
 import time
 
 from aspect_dist.errors import InvalidInputError, SolveError
-from aspect_dist.tasks import run_task, warm_up
+from aspect_dist.continuation.tasks import run_task, warm_up
 
 from .base import Backend
 

@@ -3,7 +3,7 @@
 Every rank runs the same program.  For the whole run rank 0 schedules and the other ``N - 1``
 ranks serve tasks (``MPICommExecutor``): on them :meth:`MPIBackend.start` returns only when
 rank 0 closes the run, and then ``is_root`` is False.  A task brings its plan along the first
-time a rank needs it (:mod:`aspect_dist.tasks`).
+time a rank needs it (:mod:`aspect_dist.continuation.tasks`).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 from concurrent.futures import as_completed
 
 from aspect_dist.errors import InvalidInputError
-from aspect_dist.tasks import run_task
+from aspect_dist.continuation.tasks import run_task
 
 from .base import Backend, completed, prepare_worker
 

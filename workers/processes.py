@@ -7,14 +7,14 @@ import threading
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 
-from aspect_dist.tasks import run_task
+from aspect_dist.continuation.tasks import run_task
 
 from .base import Backend, completed, prepare_worker
 
 
 class ProcessBackend(Backend):
     """``n_workers`` forked processes, kept for the run; each builds a plan the first time a
-    task brings it and keeps it (:mod:`aspect_dist.tasks`).
+    task brings it and keeps it (:mod:`aspect_dist.continuation.tasks`).
 
     A worker that dies breaks the pool: the tasks it held are reported failed and a fresh pool
     replaces it, so the scheduler's retry runs them again.  Several threads may submit at once.

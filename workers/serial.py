@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from aspect_dist.tasks import run_task
+from aspect_dist.continuation.tasks import run_task
 
 from .base import Backend
 

@@ -1,0 +1,121 @@
+"""Root counts of a square system and the start system that tracks the fewest paths.
+
+* total degree ``∏ d_i`` (Bézout);
+* the multi-homogeneous Bézout number of the best variable partition found: every partition
+  for up to 6 variables (203 of them), otherwise the best of greedy merges from the
+  partition into singletons (Wampler's bound, searched as PHCpack's blackbox does in spirit);
+* the mixed volume (BKK, :mod:`.mixed_cells`), or for systems whose roots may have zero
+  coordinates the stable mixed volume, with the polyhedral start's path count.
+
+``auto`` takes the smallest count; a tie goes to the Bézout start, whose paths each cost one
+homotopy where a polyhedral path costs two (its cell's homotopy, then the straight line).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..evaluation import CompiledSystem
+from .mixed_cells import BudgetExceeded, supports_of, torus_cells
+from .polyhedral import polyhedral_data
+from .bezout import bezout_number
+
+EXHAUSTIVE_VARIABLES = 6
+# The work (:func:`.mixed_cells.work_of`, about 1 ns a unit here) auto's mixed-cell searches may do
+# per path of the best Bézout start: about 0.4 ms, under a third of what tracking a path costs.
+WORK_PER_PATH = 400_000
+MIN_WORK = 10_000_000
+
+
+def multidegrees(system: CompiledSystem, groups) -> np.ndarray:
+    """``(n, k)``: the degree of each equation in each group of variables."""
+    member = np.zeros((system.n_variables, len(groups)), dtype=np.int64)
+    for g, group in enumerate(groups):
+        member[list(group), g] = 1
+    per_term = system.exponents[:, :system.n_variables] @ member
+    return np.maximum.reduceat(per_term, system.equation_starts[:-1], axis=0)
+
+
+def partition_count(system: CompiledSystem, groups) -> int:
+    return bezout_number(multidegrees(system, groups), [len(g) for g in groups])
+
+
+def _partitions(items):
+    if not items:
+        yield []
+        return
+    first, rest = items[0], items[1:]
+    for smaller in _partitions(rest):
+        for k in range(len(smaller)):
+            yield smaller[:k] + [[first] + smaller[k]] + smaller[k + 1:]
+        yield [[first]] + smaller
+
+
+def best_partition(system: CompiledSystem) -> tuple[int, list[list[int]]]:
+    """The smallest multi-homogeneous Bézout number found and its partition (ties: fewer groups)."""
+    n = system.n_variables
+    if n <= EXHAUSTIVE_VARIABLES:
+        candidates = _partitions(list(range(n)))
+        best = None
+        for groups in candidates:
+            key = (partition_count(system, groups), len(groups))
+            if best is None or key < best[0]:
+                best = (key, groups)
+        return best[0][0], sorted(sorted(g) for g in best[1])
+    groups = [[j] for j in range(n)]
+    best = (partition_count(system, [list(range(n))]), [list(range(n))])
+    current = partition_count(system, groups)
+    if current < best[0]:
+        best = (current, [g[:] for g in groups])
+    while len(groups) > 1:
+        merged = []
+        for a in range(len(groups)):
+            for b in range(a + 1, len(groups)):
+                trial = [g for k, g in enumerate(groups) if k not in (a, b)] + [groups[a] + groups[b]]
+                merged.append((partition_count(system, trial), trial))
+        current, groups = min(merged, key=lambda m: m[0])
+        if current < best[0]:
+            best = (current, [sorted(g) for g in groups])
+    return best[0], sorted(best[1])
+
+
+def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral: bool = True,
+                bounded: bool = False) -> dict:
+    """The counts, the best partition and (where computed) the polyhedral start's data.
+
+    Returns ``{"total_degree", "multihomogeneous", "groups", "mixed_volume",
+    "stable_mixed_volume" (where roots may have zero coordinates), "polyhedral_paths",
+    "polyhedral" (the data, or None), "mixed_cell_seconds"}``.  With ``bounded`` the mixed-cell searches may solve
+    :data:`WORK_PER_PATH` units of work per path of the best Bézout start (at least
+    :data:`MIN_WORK`), so that counting never costs what tracking those paths would; a count
+    whose search runs out is left out.  The budget counts work, not time: the choice of start
+    does not depend on the machine or its load.
+    """
+    total = int(np.prod(system.degrees(), dtype=object))
+    mh, groups = best_partition(system)
+    out = {"total_degree": total, "multihomogeneous": mh, "groups": groups, "polyhedral": None,
+           "mixed_cell_seconds": 0.0}
+    if not polyhedral:
+        return out
+    budget = max(MIN_WORK, WORK_PER_PATH * min(total, mh)) if bounded else None
+    started = time.perf_counter()
+    try:
+        data = polyhedral_data(system, rng, budget)
+        out.update({k: v for k, v in data["counts"].items() if k != "paths"})
+        out["polyhedral"], out["polyhedral_paths"] = data, data["counts"]["paths"]
+        if not data["torus"]:
+            out["mixed_volume"] = sum(c.volume for c in torus_cells(supports_of(system), rng, budget)[1])
+    except BudgetExceeded:
+        pass
+    out["mixed_cell_seconds"] = time.perf_counter() - started
+    return out
+
+
+def choose(counts: dict) -> str:
+    """``auto``'s choice: the start with the fewest paths (ties to the Bézout starts)."""
+    options = [(counts["total_degree"], 0, "total_degree"), (counts["multihomogeneous"], 1, "multihomogeneous")]
+    if counts.get("polyhedral_paths") is not None:
+        options.append((counts["polyhedral_paths"], 2, "polyhedral"))
+    return min(options)[2]

@@ -1,0 +1,84 @@
+"""The table of task kinds, and the one function every worker runs.
+
+:func:`task_kind` looks up what a task can do — track paths of a solve or of a sweep of parameter
+homotopies (:data:`aspect_dist.continuation.solve.TRACK`), march curve branches
+(:data:`aspect_dist.curves.marching.MARCH`), compute the aspects of views
+(:data:`aspect_dist.graph.aspects.ASPECT`), draw pictures of a surface (:data:`aspect_dist.pictures.render.PICTURE`).  Each kind is defined next to the mathematics it runs;
+adding one touches this table, never the executors, which only move bytes.
+
+A worker runs :func:`run_task` on a task's payload.  Plans are content-addressed: a task names
+its plan by digest, and a worker keeps the plans it has built in a bounded per-process cache.
+A task whose plan the worker does not hold, and that did not bring it along, raises
+:class:`PlanMissing`; the executor sends it again with the plan.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import time
+from importlib import import_module
+
+import msgpack
+
+from .execution import pack_columns
+from .plain import unpack_array
+from .solve import make_plan, track_paths
+
+# kind name -> (module, attribute); a kind's module is imported when a task of it first runs
+_KINDS = {"track": ("aspect_dist.continuation.solve", "TRACK"), "march": ("aspect_dist.curves.marching", "MARCH"),
+          "aspect": ("aspect_dist.graph.aspects", "ASPECT"), "picture": ("aspect_dist.pictures.render", "PICTURE")}
+
+
+def task_kind(name: str):
+    """The :class:`~aspect_dist.continuation.execution.TaskKind` called ``name``."""
+    module, attribute = _KINDS[name]
+    return getattr(import_module(module), attribute)
+
+
+MAX_PLANS = 16      # plans kept per worker; the least recently used is dropped first
+
+_PLANS: dict[str, object] = {}
+
+
+class PlanMissing(Exception):
+    """The worker does not hold the task's plan: send the task again with the plan."""
+
+
+def _plan(digest: str, plan_bytes: bytes | None):
+    """The plan named ``digest``, from the cache or built from ``plan_bytes``."""
+    plan = _PLANS.pop(digest, None)
+    if plan is None:
+        if plan_bytes is None:
+            raise PlanMissing(f"plan {digest[:12]} is not on worker {os.getpid()}")
+        if hashlib.sha256(plan_bytes).hexdigest() != digest:
+            raise ValueError(f"plan {digest[:12]}: the bytes sent do not have that digest")
+        d = msgpack.unpackb(plan_bytes)
+        kind = task_kind(d["kind"])
+        plan = kind.prepare(kind.plan_type.from_dict(d["plan"]))
+        while len(_PLANS) >= MAX_PLANS:
+            del _PLANS[next(iter(_PLANS))]
+    _PLANS[digest] = plan           # the most recently used plan is dropped last
+    return plan
+
+
+def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
+    """Run one task (a :meth:`~aspect_dist.continuation.execution.Batch.task` payload); returns its packed
+    result columns and the seconds it took.
+
+    Raises:
+        PlanMissing: the plan is not held here and ``plan_bytes`` is None.
+    """
+    spec = msgpack.unpackb(task)
+    plan = _plan(spec["plan"], plan_bytes)
+    started = time.perf_counter()
+    items = {k: unpack_array(v) for k, v in spec["items"].items()}
+    columns = task_kind(spec["kind"]).run(plan, items, spec["options"])
+    return msgpack.packb({"columns": pack_columns(columns), "seconds": time.perf_counter() - started})
+
+
+def warm_up() -> None:
+    """Load the compiled kernels in this process (a fresh worker would otherwise pay for it,
+    about half a second, inside its first task): one path of ``x^2 - 1`` tracked here."""
+    _, plan = make_plan(["x^2 - 1"])
+    track_paths(plan, [0])

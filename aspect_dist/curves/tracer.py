@@ -1,0 +1,552 @@
+"""Tracing the real branches of a curve of n equations in n + 1 unknowns (Sect. 3.1, App. C).
+
+The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` inside a box:
+
+1. *Critical points* of ``X0`` on ``Γ`` (singular points included): ``P = 0``, ``J v = 0``,
+   ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
+   without expanding the determinant.  Solved from a total-degree start, or, when the
+   variables fall into groups, from the multihomogeneous start of the groups and ``v`` — or,
+   with ``critical="sampled"``, from evenly spaced slices and the marches between them
+   (:meth:`CurveTracer.sampled_critical_points`), without that system's start paths.
+2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j`` (of the variables whose faces
+   it may cross), by parameter homotopies from one generic complex hyperplane ``X_j = c*``.
+3. *Slices*: ``Γ ∩ {X0 = c}`` at these breakpoints and at the midpoints between them, by
+   parameter homotopies from one generic complex slice (``c`` is the parameter).
+
+In an exact trace the generic section ``X_j = c*`` is the witness set of ``X_j``'s variable
+group moved there (:mod:`.witness`: one solve per group and trace, proved complete by the
+trace test); a sampled one solves it from scratch.
+
+Each family of sections — the slices, the faces ``X_j = lo_j, hi_j``, the seed sections — is
+one sweep: every start solution moved to every value, one batch of tasks on the executor
+(:func:`aspect_dist.continuation.solve.sweep`), not one solve per value.  Every real point of a section and
+every critical point is certified (:mod:`.certify`); those that are not are counted as such.
+4. *Marching* (:mod:`.marching`): from each real midpoint sample towards both ends of its
+   interval, tracking the slice's parameter homotopy along real ``c`` (the predictor–corrector of
+   eqs. 20–21, here RK4 and Newton), the branches one batch of tasks; each branch ends on the
+   nearest slice point at the end.
+5. *Assembly* into a :class:`~aspect_dist.curves.curve_graph.CurveGraph`.
+"""
+
+from __future__ import annotations
+
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import sympy
+
+from ..continuation.certify import certify, with_hyperplane
+from .curve_graph import CurveGraph
+from ..errors import InvalidInputError
+from ..continuation.execution import Batch, run_on
+from .marching import MARCH, MARCH_FRACTIONS, march_plan
+from ..continuation.polynomial import PolynomialSystem
+from ..continuation.solve import solve, sweep
+from ..continuation.start.bezout import bezout_number
+from .witness import CURVE_TRACKING, WitnessSet, distinct_rows
+
+REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
+MERGE_TOL = 1e-6       # relative distance below which two breakpoint points are one node
+BOX_TOL = 1e-6         # points this far outside the box (relative to its size) are in it
+TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
+SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
+SEED_SLICES = 8        # slices in each of the sweep variable's group-mates, when sampling
+CRITICAL_MODES = ("exact", "solve", "sampled")   # "solve" is "exact"'s earlier name
+
+
+def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), (m,)).copy() for b in box)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"box: expected (lo, hi), numbers or {m} numbers each, got {box!r}") from exc
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all()) or (hi <= lo).any():
+        raise InvalidInputError(f"box: every lower bound must be finite and below its upper bound, got {box!r}")
+    return lo, hi
+
+
+def _real_points(X: np.ndarray, lo, hi) -> np.ndarray:
+    """Real rows of ``X`` (imaginary parts dropped) that lie in the box."""
+    if not len(X):
+        return np.zeros((0, len(lo)))
+    scale = 1 + np.abs(X).max(axis=1)
+    real = np.abs(X.imag).max(axis=1) < REAL_TOL * scale
+    R = X[real].real
+    pad = BOX_TOL * (hi - lo)         # a steep branch's point on a face may lie just beyond it
+    return R[((R >= lo - pad) & (R <= hi + pad)).all(axis=1)]
+
+
+def _distinct(X: np.ndarray, lo, hi) -> np.ndarray:
+    """The rows of ``X`` in the box, those closer than :data:`MERGE_TOL` of the box merged."""
+    X = _real_points(X.astype(np.complex128), lo, hi)
+    size = float(np.abs(hi - lo).max())
+    kept = []
+    for x in X:
+        if all(np.abs(x - y).max() > MERGE_TOL * size for y in kept):
+            kept.append(x)
+    return np.array(kept).reshape(-1, len(lo))
+
+
+def _with_critical(X: np.ndarray, c: float, critical: np.ndarray, sweep: int, lo, hi) -> np.ndarray:
+    """The points ``X`` of the breakpoint slice ``X_sweep = c``, with the critical points on it
+    in place of the slice points beside them (within :data:`TANGENT_TOL` of the box).  The
+    slice is tangent to the curve there: each is a double root of the slice, which its
+    parameter homotopy ends only to about the square root of the precision, or loses (two at
+    once, where a symmetry puts two critical points on one slice), while the critical point
+    itself is known (and certified where it is regular)."""
+    on = critical[np.abs(critical[:, sweep] - c) < MERGE_TOL * (hi[sweep] - lo[sweep])]
+    if not len(on):
+        return X
+    size = float(np.abs(hi - lo).max())
+    kept = []           # a singular point may come out of the critical solve as a close cluster
+    for p in on:
+        if all(np.abs(p - q).max() >= TANGENT_TOL * size for q in kept):
+            kept.append(p)
+    beside = np.zeros(len(X), dtype=bool)
+    for p in kept:
+        beside |= np.abs(X - p).max(axis=1) < TANGENT_TOL * size
+    return np.concatenate([X[~beside], np.array(kept)])
+
+
+class CurveTracer:
+    """The sweep of one curve: its systems, solved on the given executor with the given seed."""
+
+    def __init__(self, system: PolynomialSystem, lo, hi, sweep: int, executor, seed: int, groups=None, faces=None,
+                 use_witness: bool = True):
+        self.system, self.lo, self.hi, self.sweep = system, lo, hi, sweep
+        self.groups = groups            # variable groups (names), or None for total-degree starts
+        self.faces = range(system.n_variables) if faces is None else faces
+        self.compiled = system.compile()
+        self.executor, self.seed = executor, seed
+        self.use_witness = use_witness  # generic sections moved from witness sets (else solved)
+        self.solve_paths = 0        # paths tracked by the critical systems' and direct sections' solves
+        self.section_paths = 0      # paths of the sections moved along their coordinate
+        self.branches = 0           # branches marched so far
+        others = [v for j, v in enumerate(system.variables) if j != sweep]
+        self.others = others
+        self.expressions = [p.as_expr() for p in system.equations]
+        self.slice_system = PolynomialSystem(self.expressions, variables=others,
+                                             parameters=[system.variables[sweep]])
+        self._generic: dict = {}    # j -> (system, c*, finite solutions of the generic section X_j = c*)
+        self._locks = {j: threading.Lock() for j in range(system.n_variables)}
+        names = system.variable_names
+        self.group_indices = [[names.index(v) for v in g] for g in (groups or [names])]
+        self.group_of = {j: k for k, g in enumerate(self.group_indices) for j in g}
+        self._witness: dict[int, WitnessSet] = {}   # variable group -> its witness set
+        self._group_locks = {k: threading.Lock() for k in range(len(self.group_indices))}
+        self._count = threading.Lock()
+        self._critical = self._critical_compiled = None
+        self._critical_lock = threading.RLock()
+        self.critical_exact = False     # critical points from the critical system, no path lost
+        self.critical_paths = 0         # paths of that solve
+        self.certified = 0
+        self._uncertified: list = []    # (point, whether a critical point) not certified
+        self._certified_critical = np.zeros((0, system.n_variables))
+
+    def critical_system(self) -> tuple[PolynomialSystem, list[str]]:
+        """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``, built once per
+        trace (the sympy Jacobian of a multilocal event's equations costs seconds)."""
+        with self._critical_lock:
+            if self._critical is None:
+                n = self.system.n_equations
+                vs = sympy.symbols(f"_v0:{n}")
+                P = self.expressions
+                J = [[sympy.diff(p, x) for x in self.others] for p in P]
+                a = self._critical_a = np.random.default_rng(self.seed).normal(size=n)
+                eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
+                eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
+                self._critical = (PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)),
+                                  [str(v) for v in vs])
+            return self._critical
+
+    @property
+    def critical_compiled(self):
+        """:meth:`critical_system`, compiled once."""
+        with self._critical_lock:
+            if self._critical_compiled is None:
+                self._critical_compiled = self.critical_system()[0].compile()
+            return self._critical_compiled
+
+    def critical_points(self) -> np.ndarray:
+        """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
+        system, vs = self.critical_system()
+        result = self._solve(system, tracker_options=CURVE_TRACKING, **self._start(extra=vs))
+        self.critical_exact = result.n_failed == 0
+        self.critical_paths = result.n_paths
+        return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
+
+    def certify(self, points: np.ndarray, j: int | None = None, c: float | None = None) -> np.ndarray:
+        """Which real ``points`` are certified (:mod:`.certify`): as zeros of the curve's
+        equations and ``X_j = c``, or (without ``j``) of the critical system, their null vector
+        ``v`` computed; the counts join the trace's."""
+        if not len(points):
+            return np.zeros(0, dtype=bool)
+        if j is None:
+            compiled = self.critical_compiled
+            nowhere = np.full(compiled.n_variables, np.nan)      # no null vector: not certified
+            Y = np.array([y if y is not None else nowhere for y in map(self._with_null_vector, points)])
+        else:
+            compiled, Y = with_hyperplane(self.compiled, j, c), points
+        proved = certify(compiled, Y)
+        with self._count:
+            if j is None:
+                self._certified_critical = np.concatenate([self._certified_critical, points[proved]])
+            self.certified += int(proved.sum())
+            self._uncertified.extend((p, j is None) for p in points[~proved])
+        return proved
+
+    def certificates(self) -> tuple[int, np.ndarray]:
+        """The points certified, and those not: a section point that is a certified critical
+        point counts as certified (the section is tangent to the curve there, so the point is
+        a double root of the section, and the critical point's certificate is its own)."""
+        size = float(np.abs(self.hi - self.lo).max())
+        certified, left = self.certified, []
+        for p, critical in self._uncertified:
+            distance = np.abs(self._certified_critical - p).max(axis=1).min(initial=np.inf)
+            if not critical and distance < MERGE_TOL * size:
+                certified += 1
+            else:
+                left.append(p)
+        return certified, np.array(left).reshape(-1, self.system.n_variables)
+
+    def _with_null_vector(self, p: np.ndarray):
+        """``(p, v)`` with ``J_0(p) v = 0``, ``a · v = 1``, or None where ``a · v = 0``."""
+        _, J = self.compiled.evaluate(p[None].astype(np.complex128))
+        v = np.linalg.svd(np.delete(J[0].real, self.sweep, axis=1))[2][-1]
+        self.critical_system()              # draws a
+        a = self._critical_a
+        return None if abs(a @ v) < 1e-12 else np.concatenate([p, v / (a @ v)])
+
+    def path_estimate(self, critical: str = "exact") -> int:
+        """Start paths of the critical (or, when ``critical="sampled"``, the seed sections'),
+        face and generic slice solves under the curve's multi-homogeneous groups (the parameter
+        homotopies then take one path per finite solution of a generic hyperplane section).
+        An upper bound: where a mixed volume is smaller, ``auto`` tracks that many."""
+        def paths(system, extra=()):
+            start = self._start(extra)
+            if "variable_groups" not in start:
+                return int(np.prod(system.degrees(), dtype=object))
+            names = system.variable_names
+            groups = [[names.index(v) for v in g] for g in start["variable_groups"]]
+            return bezout_number(system.multidegrees(groups), [len(g) for g in groups])
+
+        def hyperplane(j):
+            """Paths of the curve's equations and ``X_j = c``, counted without building that system."""
+            if not self.groups:
+                return int(np.prod(self.system.degrees(), dtype=object))
+            names = self.system.variable_names
+            groups = [[names.index(v) for v in g] for g in self.groups]
+            plane = [[int(j in g) for g in groups]]
+            return bezout_number(np.vstack([self.system.multidegrees(groups), plane]), [len(g) for g in groups])
+
+        if critical != "sampled":
+            system, vs = self.critical_system()
+            first = paths(system, vs)
+        else:                   # the critical system is not built: its sympy Jacobian costs seconds
+            first = sum(hyperplane(j) for j in self.seed_variables())
+        return first + sum(hyperplane(j) for j in self.faces) + hyperplane(self.sweep)
+
+    def seed_variables(self) -> list[int]:
+        """The variables sliced besides the sweep coordinate when the critical points are
+        sampled: the others of the sweep variable's group (all others without groups)."""
+        names = self.system.variable_names
+        group = next((g for g in self.groups if names[self.sweep] in g), names) if self.groups else names
+        return [names.index(v) for v in group if v != names[self.sweep]]
+
+    def _start(self, extra=(), without=None) -> dict:
+        """Start-system arguments of a solve over the variables (less ``without``) and ``extra``:
+        the automatic choice (:mod:`.root_counts`), offered the curve's variable groups."""
+        if self.groups is None:
+            return dict(start_system="auto")
+        groups = [[v for v in g if v != without] for g in self.groups] + ([list(extra)] if extra else [])
+        return dict(start_system="auto", variable_groups=[g for g in groups if g])
+
+    def _solve(self, system, **kwargs):
+        result = solve(system, executor=self.executor, seed=self.seed, **kwargs)
+        with self._count:
+            self.solve_paths += result.n_paths
+        return result
+
+    @property
+    def paths(self) -> int:
+        """Paths tracked so far: the solves', the witness sets' and the sections'."""
+        return self.solve_paths + self.section_paths + sum(w.paths for w in self._witness.values())
+
+    def together(self, *calls) -> list:
+        """The values of ``calls`` (functions of no argument): independent solves, run
+        concurrently on an executor of several workers (their batches then share the workers)."""
+        if self.executor.n_workers == 1 or len(calls) < 2:
+            return [call() for call in calls]
+        with ThreadPoolExecutor(len(calls)) as pool:
+            return [f.result() for f in [pool.submit(call) for call in calls]]
+
+    def witness(self, j: int) -> WitnessSet:
+        """The witness set of ``X_j``'s variable group (:mod:`.witness`), solved once per trace
+        (its hyperplane drawn from the seed and the group alone)."""
+        k = self.group_of[j]
+        with self._group_locks[k]:
+            if k not in self._witness:
+                self._witness[k] = WitnessSet(self.expressions, self.system.variables, self.group_indices[k],
+                                              executor=self.executor, seed=self.seed, groups=self.groups)
+            return self._witness[k]
+
+    @property
+    def witness_sets(self) -> dict:
+        """The witness sets solved so far, by their group's variables."""
+        names = self.system.variable_names
+        return {",".join(names[j] for j in self.group_indices[k]): w for k, w in sorted(self._witness.items())}
+
+    def _generic_section(self, j: int):
+        """``(system, c*, start)``: the section ``X_j = c*`` of the curve at a generic complex
+        ``c*`` (drawn from the seed and ``j`` alone, so that the order the sections are asked
+        for does not matter), kept for every section of ``X_j`` the trace needs.  It is the
+        witness set of ``X_j``'s group moved onto ``X_j = c*`` — every finite point of that
+        section, since the hyperplane ``X_j = c*`` belongs to the group's family — and a
+        section of ``X_j`` is then only ever moved along ``X_j``, a short move with one path
+        per finite point.  Moving a coordinate's section to a hyperplane of another coordinate
+        would miss the points that come in from infinity there (see :mod:`.witness`).  Where
+        the witness set is not proved complete, or a path of that move failed, the section is
+        also solved from scratch, and the two are joined; without ``use_witness`` (a sampled
+        trace, which proves nothing) it is only solved from scratch."""
+        with self._locks[j]:
+            if j not in self._generic:
+                x = self.system.variables[j]
+                others = [v for k, v in enumerate(self.system.variables) if k != j]
+                system = (self.slice_system if j == self.sweep else
+                          PolynomialSystem(self.expressions, variables=others, parameters=[x]))
+                rng = np.random.default_rng([self.seed, j])
+                c_star = complex(rng.normal(), rng.normal())
+                Y, complete = np.zeros((0, len(others)), complex), False
+                if self.use_witness:
+                    W = self.witness(j)
+                    plane = np.r_[np.eye(len(W.group))[W.group.index(j)], c_star]
+                    (Y,), lost = W.moved(W.points, W.hyperplane, [plane], only_nonsingular=True)
+                    Y, complete = np.delete(Y, j, axis=1), W.complete and not lost
+                if not complete:
+                    again = self._solve(system, parameters=[c_star], **self._start(without=str(x)))
+                    Y = distinct_rows(np.concatenate([Y, again.solutions(only_nonsingular=True)]))
+                self._generic[j] = (system, c_star, Y)
+            return self._generic[j]
+
+    def _sweep(self, system, start, c_star: complex, values) -> list[np.ndarray]:
+        """The solutions ``start`` of ``system`` at ``c*`` moved to each value (one batch)."""
+        if not len(start) or not len(values):
+            return [np.zeros((0, system.n_variables), complex) for _ in values]
+        moved = sweep(system, start, [c_star], [[v] for v in values], executor=self.executor, seed=self.seed)
+        with self._count:
+            self.section_paths += sum(r.n_paths for r in moved)
+        return [r.solutions() for r in moved]
+
+    def sections(self, j: int, values) -> list[np.ndarray]:
+        """Real points of ``Γ ∩ {X_j = c}`` in the box for each value: the generic complex
+        section ``X_j = c*`` moved to each (solved directly where an equation involves ``X_j``
+        alone)."""
+        x = self.system.variables[j]
+        others = [v for k, v in enumerate(self.system.variables) if k != j]
+        if any(not (e.free_symbols & set(others)) for e in self.expressions):
+            found = [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
+                                                               variables=self.system.variables),
+                                              **self._start()).solutions(), self.lo, self.hi) for c in values]
+            for c, X in zip(values, found):
+                self.certify(X, j, float(c))
+            return found
+        return self._moved_section(j, values)
+
+    def _moved_section(self, j: int, values) -> list[np.ndarray]:
+        """Real points of ``Γ ∩ {X_j = c}`` in the box for each value, from the generic section
+        of ``X_j`` moved to each (one sweep)."""
+        system, c_star, start = self._generic_section(j)
+        values = [float(c) for c in values]
+        moved = self._sweep(system, start, c_star, values)
+        found = [_real_points(np.insert(Y, j, c, axis=1), self.lo, self.hi) for c, Y in zip(values, moved)]
+        for c, X in zip(values, found):
+            self.certify(X, j, c)
+        return found
+
+    def box_points(self) -> np.ndarray:
+        """Real points where the curve meets a face of the box (step 2), every face variable's
+        sections at once."""
+        found = self.together(*[lambda j=j: self.sections(j, [self.lo[j], self.hi[j]]) for j in self.faces])
+        found = [X for pair in found for X in pair]
+        return np.concatenate(found) if found else np.zeros((0, len(self.lo)))
+
+    def slices(self, values: np.ndarray) -> list[np.ndarray]:
+        """Real points of ``Γ ∩ {X0 = c}`` in the box for each value (step 3)."""
+        return self._moved_section(self.sweep, values)
+
+    def march(self, starts: np.ndarray, c_from: np.ndarray, c_to: np.ndarray):
+        """Follow each real point ``starts[i]`` (at ``X0 = c_from[i]``) towards ``c_to[i]``, each
+        branch an item of one batch on the executor (step 4).  Returns the polylines ``(B, K, n + 1)``, stopping
+        just short of ``c_to``, whether each branch was followed to the end, and the points
+        ``(B, n + 1)`` where the others stopped (NaN for the branches followed)."""
+        plan = march_plan(self.slice_system, self.seed)
+        c_from, c_to = np.asarray(c_from, dtype=float), np.asarray(c_to, dtype=float)
+        self.branches += len(starts)
+        items = {"Y": np.delete(starts, self.sweep, axis=1).astype(float), "from": c_from, "to": c_to}
+        done = self.executor.gather(Batch(MARCH, plan, items))
+        lines, ok, stops = done["lines"], done["ok"], done["stops"]
+        values = c_from[:, None] + MARCH_FRACTIONS[None, :] * (c_to - c_from)[:, None]
+        return np.insert(lines, self.sweep, values, axis=2), ok, np.insert(stops[:, 1:], self.sweep, stops[:, 0], axis=1)
+
+    def sampled_critical_points(self, n_slices: int, seeds=(), n_seeds: int = SEED_SLICES) -> np.ndarray:
+        """Critical points of the sweep coordinate found without the critical system's start
+        paths: ``Γ`` is sliced at ``n_slices + 1`` evenly spaced values, and also at ``n_seeds``
+        values of each variable in ``seeds``; every real point is marched in the sweep
+        coordinate to the neighbouring slices, and where a march stops (the branch turns back or
+        meets another) Newton's method on the critical system, from the stopping point and the
+        null vector of ``J`` there, gives the critical point.  A component of ``Γ`` is missed
+        only if it meets none of the slices: narrower than ``1 / n_slices`` of the box in the
+        sweep coordinate and than ``1 / n_seeds`` in every seed variable."""
+        s = self.sweep
+        values = np.linspace(self.lo[s], self.hi[s], n_slices + 1)
+        starts, c_from, c_to = [], [], []
+
+        def towards_neighbours(p, at):
+            below, above = values[values < at - MERGE_TOL], values[values > at + MERGE_TOL]
+            for c in ([below[-1]] if len(below) else []) + ([above[0]] if len(above) else []):
+                starts.append(p)
+                c_from.append(at)
+                c_to.append(c)
+
+        inner = {j: np.linspace(self.lo[j], self.hi[j], n_seeds + 2)[1:-1] for j in seeds}
+        at_slices, *at_seeds = self.together(lambda: self.slices(values),
+                                              *[lambda j=j: self.sections(j, inner[j]) for j in seeds])
+        for c, points in zip(values, at_slices):
+            for p in points:
+                towards_neighbours(p, c)
+        for sections in at_seeds:
+            for points in sections:
+                for p in points:
+                    towards_neighbours(p, p[s])
+        if not starts:
+            return np.zeros((0, len(self.lo)))
+        _, ok, stops = self.march(np.array(starts), np.array(c_from), np.array(c_to))
+        found = [self._critical_newton(p) for p in stops[~ok]]
+        return _distinct(np.array([p for p in found if p is not None]).reshape(-1, len(self.lo)), self.lo, self.hi)
+
+    def _critical_newton(self, p: np.ndarray):
+        """The critical point next to ``p`` (Newton on ``P = 0, J v = 0, a · v = 1``), or None."""
+        compiled = self.critical_compiled
+        n = self.system.n_equations
+        y = self._with_null_vector(p)
+        if y is None:
+            return None
+        y = y.astype(np.complex128)
+        for _ in range(30):
+            F, Jc = compiled.evaluate(y[None])
+            step = np.linalg.lstsq(Jc[0], F[0], rcond=None)[0]
+            y = y - step
+            if np.abs(step).max() < 1e-13 * (1 + np.abs(y).max()):
+                break
+        x = y[:n + 1]
+        F, _ = compiled.evaluate(y[None])
+        if np.abs(F).max() > 1e-8 * (1 + np.abs(y).max()) or np.abs(x.imag).max() > REAL_TOL * (1 + np.abs(x).max()):
+            return None
+        if np.abs(x.real - p).max() > 0.05 * float(np.abs(self.hi - self.lo).max()):
+            return None
+        return x.real
+
+
+def path_estimate(equations, variables, groups=None, faces=None, direction=None, critical: str = "exact") -> int:
+    """How many start paths :func:`trace_curve` will track before the slices' parameter
+    homotopies (same arguments; a box is not needed)."""
+    system = PolynomialSystem(equations, variables=variables)
+    names = system.variable_names
+    sweep = 0 if direction is None else names.index(str(direction))
+    face_indices = None if faces is None else [names.index(str(v)) for v in faces]
+    groups = None if groups is None else [[str(v) for v in g] for g in groups]
+    m = system.n_variables
+    tracer = CurveTracer(system, np.zeros(m), np.ones(m), sweep, None, 0, groups, face_indices)
+    return tracer.path_estimate(critical)
+
+
+def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, critical: str = "exact",
+                samples: int = SAMPLED_SLICES, executor=None, backend: str = "serial", workers=None,
+                scheduler: str | None = None, seed: int = 0) -> CurveGraph:
+    """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
+
+    Args:
+        equations: sympy expressions or strings.
+        variables: the ``n + 1`` unknowns (names or Symbols).
+        box: ``(lo, hi)``, each a number or one number per variable.
+        direction: the sweep coordinate (a variable name or index; default the first).
+        groups: a partition of the variables (names) for multihomogeneous start systems, where
+            the equations have lower degrees in groups of variables; default total degree.
+        faces: the variables (names) whose box faces the curve may cross; default all.  Leave
+            out those the curve is known to stay strictly inside (saves their solves).
+        critical: how the critical points are found: ``"exact"`` (or ``"solve"``) — every
+            solution of the critical system (step 1); ``"sampled"`` — from ``samples + 1`` evenly spaced
+            slices and :data:`SEED_SLICES` slices in each other variable of the sweep
+            variable's group (:meth:`CurveTracer.sampled_critical_points`), without the
+            critical system's start paths, missing only components narrower than
+            ``1 / samples`` of the box in the sweep coordinate and ``1 / SEED_SLICES`` in each of
+            those variables.
+        executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.continuation.solve`; every
+            polynomial solve and every branch's march of the trace runs there.
+
+    Raises:
+        SystemFormatError: an equation is invalid or not polynomial.
+        InvalidInputError: the counts do not match, the box is empty or inverted, or the
+            direction is not a variable.
+    """
+    system = PolynomialSystem(equations, variables=variables)
+    m = system.n_variables
+    if system.n_equations != m - 1:
+        raise InvalidInputError(f"equations: a curve needs n equations in n + 1 unknowns, got "
+                                f"{system.n_equations} equations in {m} unknowns")
+    lo, hi = parse_box(box, m)
+    names = system.variable_names
+    if direction is None:
+        sweep = 0
+    elif isinstance(direction, (int, np.integer)) and 0 <= direction < m:
+        sweep = int(direction)
+    elif str(direction) in names:
+        sweep = names.index(str(direction))
+    else:
+        raise InvalidInputError(f"direction: expected one of {', '.join(names)}, got {direction!r}")
+    if groups is not None:
+        groups = [[str(v) for v in g] for g in groups]
+        if sorted(v for g in groups for v in g) != sorted(names) or not all(groups):
+            raise InvalidInputError(f"groups: expected a partition of {', '.join(names)}, got {groups!r}")
+    face_indices = None
+    if faces is not None:
+        unknown = [str(v) for v in faces if str(v) not in names]
+        if unknown:
+            raise InvalidInputError(f"faces: {', '.join(unknown)} not among the variables {', '.join(names)}")
+        face_indices = [names.index(str(v)) for v in faces]
+    if critical not in CRITICAL_MODES:
+        raise InvalidInputError(f"critical: expected one of {', '.join(CRITICAL_MODES)}, got {critical!r}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
+    def work(ex):
+        tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices, use_witness=critical != "sampled")
+        if critical != "sampled":
+            critical_points = tracer.critical_points
+        else:
+            def critical_points():
+                return tracer.sampled_critical_points(int(samples), tracer.seed_variables())
+        found, boundary = tracer.together(critical_points, tracer.box_points)
+        tracer.certify(found)
+        breaks = np.concatenate([found[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
+        breaks = np.unique(np.round(breaks, 12))
+        breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
+        mids = (breaks[:-1] + breaks[1:]) / 2
+        at = tracer.slices(np.concatenate([breaks, mids]))
+        at_breaks = [_with_critical(X, c, found, sweep, lo, hi) for c, X in zip(breaks, at[:len(breaks)])]
+        graph = CurveGraph.assemble(tracer, names, breaks, at_breaks, mids, at[len(breaks):], found, boundary)
+        certified, uncertified = tracer.certificates()
+        witness = {g: {"degree": w.degree, "paths": w.paths, "trace_defect": w.defect, "complete": w.complete}
+                   for g, w in tracer.witness_sets.items()}
+        sections_complete = bool(witness) and all(w["complete"] for w in witness.values())
+        witness_paths = sum(w["paths"] for w in witness.values())
+        graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found),
+                       "paths_by_step": {"critical": tracer.critical_paths, "witness_sets": witness_paths,
+                                         "sections": tracer.paths - tracer.critical_paths - witness_paths},
+                       "critical": "sampled" if critical == "sampled" else "exact", "witness_sets": witness,
+                       "sections_proved_complete": sections_complete,
+                       "proved_complete": tracer.critical_exact and sections_complete,
+                       "certified_points": certified, "uncertified_points": len(uncertified)}
+        graph.uncertified_points = uncertified
+        return graph
+
+    return run_on(work, executor, backend, workers, scheduler)

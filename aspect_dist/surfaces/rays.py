@@ -1,0 +1,93 @@
+"""Exact ray casting: the real roots ``t`` of the univariate ``F(X + tV)`` (the design's visibility test).
+
+The coefficients ``c_k(X, V)`` of ``F(X + tV) = Σ_k c_k t^k`` are compiled once per surface; the
+roots of many lines at once are the eigenvalues of their companion matrices, in one batched call.
+For a surface proved bounded, a root whose point lies outside the box that surely contains the
+surface is round-off of a nearly vanishing leading coefficient (a line almost along a direction
+where the leading form vanishes, as for a semidefinite one), not a hit, and is dropped.
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+import sympy
+
+from ..events.equations import V_SYMBOLS, line_coefficients
+from .implicit import XYZ
+
+REAL_TOL = 1e-8     # relative imaginary part under which a root is real
+BOX_PAD = 1e-6      # hits this far outside a bounded surface's box (relative to its size) are kept
+
+
+class RayCaster:
+    """Intersections of lines with the surface ``F = 0``."""
+
+    def __init__(self, surface):
+        coefficients = line_coefficients(surface.F)
+        self.degree = len(coefficients) - 1
+        self._c = sympy.lambdify(list(XYZ) + list(V_SYMBOLS), coefficients, "numpy")
+        self._box = None
+        if getattr(surface, "bounded", False):
+            lo, hi = surface.box
+            pad = BOX_PAD * float(np.max(hi - lo))
+            self._box = (lo - pad, hi + pad)
+
+    def coefficients(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """``(K, d + 1)`` coefficients ``c_0..c_d`` of the lines ``X[k] + t V[k]``."""
+        X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
+        cols = self._c(*X.T, *V.T)
+        return np.stack([np.broadcast_to(np.asarray(c, dtype=float), (len(X),)) for c in cols], axis=1)
+
+    def hits(self, X: np.ndarray, V: np.ndarray) -> list[np.ndarray]:
+        """The sorted real roots ``t`` of ``F(X[k] + t V[k])``, line by line."""
+        return [r[~np.isnan(r)] for r in self.roots(X, V)]
+
+    def roots(self, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """``(K, d)`` the real roots ``t`` of ``F(X[k] + t V[k])`` in increasing order, each row
+        padded with NaN: ``roots[:, 0]`` is where a ray along ``+V`` first meets the surface
+        (NaN where it misses)."""
+        X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
+        C = self.coefficients(X, V)
+        K, m = C.shape
+        out = np.full((K, max(m - 1, 0)), np.nan)
+        # the leading coefficient may vanish (a line along an asymptotic direction at infinity):
+        # the degree is that of the highest coefficient above round-off
+        scale = np.maximum(np.abs(C).max(axis=1), 1e-300)
+        significant = np.abs(C[:, 1:]) > 1e-13 * scale[:, None]
+        degree = np.where(significant.any(axis=1), m - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
+        for d in np.unique(degree):
+            rows = np.flatnonzero(degree == d)
+            if d == 0:
+                continue
+            lead = C[rows, d]
+            companion = np.zeros((len(rows), d, d))
+            companion[:, 0, :] = -C[rows, d - 1::-1][:, :d] / lead[:, None]
+            if d > 1:
+                companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
+            r = np.linalg.eigvals(companion)
+            t = np.where(np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r)), r.real, np.nan)
+            if self._box is not None:
+                t = within(X[rows], V[rows], t, self._box)
+            out[rows, :d] = np.sort(t, axis=1)
+        return out
+
+
+_CASTERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def ray_caster(surface) -> RayCaster:
+    """The :class:`RayCaster` of ``surface``, built once per surface object (its line
+    coefficients are a sympy expansion, a tenth of a second for a quartic)."""
+    caster = _CASTERS.get(surface)
+    if caster is None:
+        caster = _CASTERS.setdefault(surface, RayCaster(surface))
+    return caster
+
+
+def within(X: np.ndarray, V: np.ndarray, t: np.ndarray, box) -> np.ndarray:
+    """The roots ``t`` ``(K, d)`` of the lines ``X + tV`` (``(K, 3)`` each) with NaN for those
+    whose points lie outside ``box = (lo, hi)``."""
+    P = X[:, None, :] + t[:, :, None] * V[:, None, :]
+    return np.where(((P >= box[0]) & (P <= box[1])).all(axis=2), t, np.nan)

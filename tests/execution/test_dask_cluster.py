@@ -1,0 +1,176 @@
+"""Solving through a running dask cluster, and surviving the loss of one of its workers."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+import aspect_dist as ad
+from aspect_dist.cli import main
+
+
+def _wait_for_records(path, count, thread=None, timeout=120):
+    """Wait until the checkpoint at ``path`` holds ``count`` task records (or the run ended)."""
+    from scheduler.checkpoint import MAGIC, _records
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists():
+            data = path.read_bytes()
+            if data.startswith(MAGIC) and sum(1 for _ in _records(data, path)) >= count + 1:
+                return True
+        if thread is not None and not thread.is_alive():
+            return False
+        time.sleep(0.02)
+    return False
+
+
+@pytest.mark.dask
+def test_cli_solves_through_a_running_scheduler(dask_cluster, tmp_path, capsys):
+    address, scheduler, workers = dask_cluster
+    out = tmp_path / "k5.json"
+    proc = subprocess.run([sys.executable, "-m", "aspect_dist", "solve", "katsura5", "--backend", "dask",
+                           "--scheduler", address, "--json", str(out)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "on dask (2 workers)" in proc.stdout
+    assert json.loads(out.read_text())["summary"]["nonsingular"] == 32
+    reference = tmp_path / "k5-serial.json"
+    assert main(["solve", "katsura5", "--json", str(reference)]) == 0
+    capsys.readouterr()
+    assert out.read_text() == reference.read_text()
+    assert scheduler.poll() is None and all(w.poll() is None for w in workers)
+
+
+@pytest.mark.dask
+def test_a_worker_killed_in_the_middle_of_a_solve(dask_cluster, tmp_path):
+    from distributed import Client
+
+    address, _, _ = dask_cluster
+    system = ad.example_system("cyclic6")
+    expected = ad.solve(system).to_json()
+    checkpoint = tmp_path / "run.ckpt"
+    outcome = {}
+
+    def run():
+        outcome["result"] = ad.solve(system, backend="dask", scheduler=address, checkpoint=checkpoint)
+
+    solver = threading.Thread(target=run, daemon=True)
+    solver.start()
+    assert _wait_for_records(checkpoint, 1, solver), "the solve ended before any task was recorded"
+    with Client(address, timeout="10s", set_as_default=False) as client:
+        pid = next(iter(client.run(os.getpid).values()))
+    os.kill(pid, signal.SIGKILL)                      # the nanny restarts it; dask reschedules
+    killed_while_running = solver.is_alive()
+    solver.join(timeout=300)
+    assert killed_while_running and not solver.is_alive()
+    result = outcome["result"]
+    assert result.to_json() == expected
+    assert result.n_nonsingular == 156 and result.n_failed == 0
+
+
+def test_a_pool_process_killed_in_the_middle_of_a_solve(tmp_path):
+    import psutil
+
+    system = ad.example_system("cyclic6")
+    expected = ad.solve(system).to_json()
+    checkpoint = tmp_path / "run.ckpt"
+    outcome = {}
+    solver = threading.Thread(target=lambda: outcome.update(
+        result=ad.solve(system, backend="processes", workers=2, checkpoint=checkpoint)), daemon=True)
+    solver.start()
+    assert _wait_for_records(checkpoint, 1, solver), "the solve ended before any task was recorded"
+    me = psutil.Process()
+    children = [c for c in me.children() if c.cmdline() == me.cmdline()]     # forked: the pool's, not a cluster's
+    assert children, "no pool process to kill"
+    os.kill(children[0].pid, signal.SIGKILL)          # breaks the pool: its tasks are retried
+    killed_while_running = solver.is_alive()
+    solver.join(timeout=300)
+    assert killed_while_running and outcome["result"].to_json() == expected
+
+
+class _KillingExecutor:
+    """A real dask executor that kills one worker process of the cluster at a chosen moment:
+    ``delay`` seconds after batch number ``at_batch`` starts (0: before its tasks are sent)."""
+
+    def __init__(self, executor, address, at_batch: int, delay: float):
+        self.inner, self.address, self.at_batch, self.delay = executor, address, at_batch, delay
+        self.batches, self.killed = 0, None
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def _kill(self):
+        from distributed import Client
+
+        with Client(self.address, timeout="10s", set_as_default=False) as client:
+            pid = next(iter(client.run(os.getpid).values()))
+        os.kill(pid, signal.SIGKILL)              # the nanny starts a fresh worker, without any plan
+        self.killed = pid
+
+    def gather(self, batch):
+        from aspect_dist.continuation.execution import concatenate
+
+        return concatenate(list(self.run(batch)), batch.n_items)
+
+    def run(self, batch):
+        self.batches += 1
+        if self.batches == self.at_batch:
+            if self.delay:
+                threading.Timer(self.delay, self._kill).start()
+            else:
+                self._kill()
+        return self.inner.run(batch)
+
+
+@pytest.mark.dask
+def test_a_worker_killed_while_the_plan_reaches_the_workers(dask_cluster):
+    address, _, _ = dask_cluster
+    system = ad.example_system("cyclic6")
+    expected = ad.solve(system).to_json()
+    with ad.executor("dask", scheduler=address) as ex:
+        killer = _KillingExecutor(ex, address, at_batch=1, delay=0.05)   # the first tasks carry the plan
+        result = ad.solve(system, executor=killer)
+    assert killer.killed and result.to_json() == expected
+
+
+@pytest.mark.dask
+def test_a_worker_killed_between_two_solves_of_a_trace(dask_cluster):
+    address, _, _ = dask_cluster
+    args = (["(x^2+y^2)^2 - x^2 + y^2"], ["x", "y"], (-2, 2))
+    expected = ad.trace_curve(*args).to_json()
+    with ad.executor("dask", scheduler=address) as ex:
+        killer = _KillingExecutor(ex, address, at_batch=3, delay=0)
+        graph = ad.trace_curve(*args, executor=killer)
+    assert killer.killed and killer.batches > 3 and graph.to_json() == expected
+
+
+@pytest.mark.dask
+def test_the_scheduler_killed_mid_run_is_one_error_line(tmp_path):
+    from helpers import free_port, stop
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
+                                  "--port", str(port), "--no-dashboard"], **quiet)
+    worker = subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
+                               "--nthreads", "1", "--no-dashboard"], **quiet)
+    checkpoint = tmp_path / "c7.ckpt"
+    try:
+        solver = subprocess.Popen([sys.executable, "-m", "aspect_dist", "solve", "cyclic7", "--backend", "dask",
+                                   "--scheduler", address, "--checkpoint", str(checkpoint)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert _wait_for_records(checkpoint, 1, timeout=180), "no task finished in time"
+        os.kill(scheduler.pid, signal.SIGKILL)
+        out, err = solver.communicate(timeout=180)
+    finally:
+        stop([worker, scheduler])
+    assert solver.returncode == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and err.startswith("aspect-dist: error: scheduler:"), err
+    assert checkpoint.stat().st_size > 0              # what was done stays

@@ -1,0 +1,107 @@
+"""Aspects from single views (step 4): contour generator, cusps, junctions, visibility, image."""
+
+import numpy as np
+import pytest
+
+from aspect_dist import InvalidInputError
+from aspect_dist.graph.aspects import aspect_at, aspects_at
+from aspect_dist.surfaces.examples import example_surface
+
+from raster import raster_topology
+
+
+def view_at(latitude_deg: float, longitude: float = 0.3) -> np.ndarray:
+    """The direction looking down on the origin from the given latitude (rays along the view)."""
+    phi = np.radians(latitude_deg)
+    return -np.array([np.cos(phi) * np.cos(longitude), np.cos(phi) * np.sin(longitude), np.sin(phi)])
+
+
+@pytest.fixture(scope="module")
+def torus():
+    return example_surface("torus")
+
+
+def test_ellipsoid_one_contour(tmp_path):
+    surface = example_surface("ellipsoid")
+    for opaque in (True, False):
+        a = aspect_at(surface, [0.3, -0.4, 0.8], opaque=opaque).to_dict()
+        assert (a["cusps"], a["t_junctions"], a["image"]) == (0, 0, {"components": 1, "holes": 0})
+
+
+# Rieger (1992) lists the transparent torus's aspects: a ring seen from high up (two nested
+# closed contours), then — below the flecnodal latitude 45° — the inner contour with two
+# swallowtails (4 cusps, 2 crossings), then — below the tangent crossings at 30°, where the
+# hole closes — 4 cusps without crossing.  Opaque, half of each swallowtail is hidden: 2 cusps,
+# and the 2 crossings become T-junctions while the hole is open.
+@pytest.mark.parametrize("latitude, transparent, opaque, holes", [
+    (80, (0, 0), (0, 0), 1), (40, (4, 2), (2, 2), 1), (15, (4, 0), (2, 0), 0)])
+def test_torus_aspects(torus, latitude, transparent, opaque, holes):
+    V = view_at(latitude)
+    seen = aspect_at(torus, V, opaque=False)
+    hidden = aspect_at(torus, V, opaque=True)
+    assert (seen.cusps, seen.t_junctions) == transparent
+    assert (hidden.cusps, hidden.t_junctions) == opaque
+    assert (seen.components, seen.holes) == (hidden.components, hidden.holes) == (1, holes)
+    assert raster_topology(torus, V) == (1, holes)
+    # the key sees the difference between the aspects, and only that
+    assert aspect_at(torus, view_at(latitude, 2.1), opaque=True).key == hidden.key
+
+
+def test_a_view_across_the_sweep_coordinate(torus):
+    """Seen along a view orthogonal to x, the coordinate the contour is swept along, each cusp
+    (where the contour's tangent is V) is an extremum of x, so a node of the trace: the aspect is
+    the one seen at any other longitude, not one with a cusp counted twice or a crossing at it."""
+    for latitude in (40, -40, 15):
+        across = aspect_at(torus, view_at(latitude, -np.pi / 2), opaque=True)
+        assert across.key == aspect_at(torus, view_at(latitude, 0.3), opaque=True).key
+        assert abs(across.view[0]) < 1e-15
+
+
+def test_torus_keys_differ_between_bands(torus):
+    keys = {aspect_at(torus, view_at(lat), opaque=True).key for lat in (80, 40, 15)}
+    assert len(keys) == 3
+
+
+def test_drawn_arcs_lie_on_the_contour(torus):
+    """Every traced point of a drawn arc (its ends are cut points, interpolated) projects to an
+    image point whose line of sight touches the surface: ``f(t) = F(X + tV)`` has a double root."""
+    from aspect_dist.surfaces.rays import RayCaster
+
+    V = view_at(40)
+    a = aspect_at(torus, V, opaque=False)
+    I = np.concatenate([arc[1:-1] for arc in a.arcs])
+    X = I @ a.basis
+    C = RayCaster(torus).coefficients(X, np.broadcast_to(V, X.shape))
+    worst = 0.0
+    for c in C:
+        p = np.polynomial.Polynomial(c)
+        roots = p.deriv().roots()
+        real = roots[np.abs(roots.imag) < 1e-6].real
+        worst = max(worst, min(abs(p(t)) for t in real) / np.abs(c).max())
+    assert len(I) > 100 and worst < 1e-9
+
+
+def test_many_views_on_backends(torus):
+    views = [view_at(lat, lon) for lat, lon in ((80, 0.1), (40, 1.0), (15, 2.0), (-40, -1.0))]
+    serial = aspects_at(torus, views, opaque=True)
+    parallel = aspects_at(torus, views, opaque=True, backend="processes", workers=2)
+    assert [a.key for a in serial] == [a.key for a in parallel]
+    assert [a.key for a in serial] == [aspect_at(torus, V).key for V in views]
+
+
+@pytest.mark.parametrize("view, message", [([0, 0, 0], "length 0"), ([np.nan, 0, 1], "finite"),
+                                           ([1, 2], "three numbers"), ("up", "three numbers")])
+def test_bad_views(torus, view, message):
+    with pytest.raises(InvalidInputError, match=f"view: .*{message}"):
+        aspect_at(torus, view)
+
+
+def test_a_slice_through_two_critical_points_at_once():
+    # seen from 20° off its axis, the peanut's contour generator has two critical points of x
+    # at x = ±0.72 on one slice each (mirror images in z): the slices' double roots there were
+    # lost, and the march that reached them found no slice point; the certified critical
+    # points now stand in for them
+    surface = example_surface("peanut")
+    V = np.array([0.00439487, -0.33479027, -0.94228242])
+    a = aspect_at(surface, V)
+    assert (a.components, a.holes) == raster_topology(surface, V)
