@@ -1,13 +1,12 @@
 """aspect-dist: exact aspect graphs of algebraic surfaces by distributed homotopy continuation.
 
-The modules, in dependency order, read as the continuation engine (the paper's App. D):
-errors → polynomial systems → batched evaluation → start systems → homotopies → predictor,
-corrector → tracker → endgame → refinement → results → solve (each solve a batch of tasks for an
-executor, :mod:`.execution`; the task kinds in :mod:`.tasks`); then curve tracing (App. C);
-then the surfaces, their visual event systems (App. A, B) and step 1 of the algorithm (Sect. 3.1);
-then occlusion (Sect. 3.2), the view sphere's regions (Sect. 3.3), the aspects (Sect. 3.4) and the
-aspect graph that assembles them; last the pictures: shaded ray casts (:mod:`.render`), maps of
-the view sphere (:mod:`.view_maps`), the figures and the interactive viewer page.
+The subpackages are the stages of the algorithm, each importing only itself and those above it
+in this list: :mod:`.continuation` (the solver, App. D, with its start systems in
+:mod:`.continuation.start` and the plans and tasks executors run), :mod:`.curves` (the curve
+tracer, Sect. 3.1 and App. C), :mod:`.surfaces` (implicit, parametric and closed rational
+surfaces, App. A and B), :mod:`.events` (step 1: the visual event curves, Sect. 2), :mod:`.graph`
+(steps 2-4: occlusion, the view sphere's regions, the aspects, the aspect graph, Sect. 3.2-3.4)
+and :mod:`.pictures`.  The solver's names are imported here; the geometry's on first use.
 """
 
 from .errors import AspectDistError, InvalidInputError, SolveError, SystemFormatError
@@ -23,18 +22,18 @@ from .continuation.path_result import PathResult, ReturnCode
 from .continuation.result import Solution, SolveResult
 from .continuation.solve import solve
 from .continuation.start.mixed_cells import mixed_volume
-from .surfaces.examples import example_names, example_system
-from .events.tracing import VisualEvent, visual_events     # eager: the function shares its module's name
+from .continuation.examples import example_names, example_system
 
 # The geometry (curve tracing, surfaces, events, aspects, graphs) is imported on first use, so
 # that a solve does not pay for what it does not run (networkx, scipy.spatial).
 _LAZY = {
     "CurveArc": "curves.curve_graph", "CurveGraph": "curves.curve_graph", "CurveNode": "curves.curve_graph",
-    "trace_curve": "curves.tracer", "ImplicitSurface": "surfaces.implicit", "SingularSurfaceError": "surfaces.implicit",
+    "trace_curve": "curves.trace", "ImplicitSurface": "surfaces.implicit", "SingularSurfaceError": "surfaces.implicit",
     "UnboundedSurfaceError": "surfaces.implicit", "ParametricSurface": "surfaces.parametric",
     "RationalSurface": "surfaces.rational", "example_surface": "surfaces.examples", "surface_names": "surfaces.examples",
     "Aspect": "graph.aspects", "aspect_at": "graph.aspects", "aspects_at": "graph.aspects",
     "AspectGraph": "graph.aspect_graph", "Region": "graph.aspect_graph", "aspect_graph": "graph.aspect_graph",
+    "VisualEvent": "events.tracing", "visual_events": "events.tracing",
     "Renderer": "pictures.render", "write_viewer": "pictures.viewer",
 }
 

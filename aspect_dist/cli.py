@@ -178,8 +178,8 @@ def parametric_from_spec(spec: dict, name: str, seed: int, source: str):
     ``u, v``) name the two parameters the coordinates use."""
     import sympy
 
-    from .surfaces.parametric import UV, ParametricSurface
     from .continuation.polynomial import parse_polynomial
+    from .surfaces.parametric import UV, ParametricSurface
     from .surfaces.rational import RationalSurface
 
     coords, names = spec["parametric"], spec.get("parameters", ["u", "v"])
@@ -205,7 +205,7 @@ def parametric_from_spec(spec: dict, name: str, seed: int, source: str):
 
 
 def _load_system(file: str):
-    from .surfaces.examples import example_names, example_system
+    from .continuation.examples import example_names, example_system
     from .continuation.phc import read_phc
 
     path = Path(file)
@@ -273,7 +273,7 @@ def _report_solve(args, started: float, result) -> int:
 
 
 def _curve(args) -> int:
-    from .curves.tracer import trace_curve
+    from .curves.trace import trace_curve
 
     variables = [v.strip() for v in args.vars.split(",") if v.strip()]
     return _on_executor(args, lambda ex: _report_curve(args, trace_curve(
@@ -303,8 +303,8 @@ def _events(args) -> int:
 
 
 def _write_events(args, out: Path, surface, started: float, events, stats) -> int:
-    from .pictures.figures import events_figure
     from .events.tracing import completeness, events_to_json
+    from .pictures.figures import events_figure
 
     (out / "events.json").write_text(events_to_json(surface, events, completeness(stats, args.critical)) + "\n")
     figure = events_figure(surface, events, out / "events.png")
@@ -326,9 +326,9 @@ def _output_directory(text: str) -> Path:
 
 
 def _graph(args) -> int:
-    from .graph.aspect_graph import aspect_graph
     from .continuation.plain import read_json
     from .events.tracing import load_events
+    from .graph.aspect_graph import aspect_graph
 
     surface = load_surface(args.surface, None, args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
@@ -379,8 +379,8 @@ def _locate(args) -> int:
 
 def _view(args) -> int:
     from .graph.aspect_graph import AspectGraph
-    from .surfaces.rational import surface_from_dict
     from .pictures.viewer import write_viewer
+    from .surfaces.rational import surface_from_dict
 
     directory = Path(args.directory)
     if not directory.is_dir():

@@ -17,7 +17,7 @@ import numpy as np
 import sympy
 
 from aspect_dist import PolynomialSystem, solve
-from aspect_dist.curves.tracer import trace_curve
+from aspect_dist.curves.trace import trace_curve
 from aspect_dist.events.equations import parabolic_equation
 
 R, r = 2, 1

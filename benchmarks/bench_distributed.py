@@ -20,6 +20,7 @@ import json
 
 from measured import launch
 
+
 def measure(backend: str, workers: int, name: str) -> dict | None:
     """Run in the measured process: warm up, open the executor, solve, close it; the run's
     statistics (on the scheduling process only)."""

@@ -17,9 +17,9 @@ import argparse
 import time
 
 from aspect_dist import PolynomialSystem, solve
+from aspect_dist.events.tracing import visual_events
 from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.surfaces.implicit import ImplicitSurface
-from aspect_dist.events.tracing import visual_events
 
 LUMPY = "(x**2+y**2+z**2)**2 + 2*(x**2+y**2) - 2*z**2 - 1.0736 + 0.3*x*z**2 + 0.2*x*y + 0.1*y*z + 0.15*x**3"
 

@@ -19,8 +19,8 @@ import time
 
 import aspect_dist as ad
 from aspect_dist import PolynomialSystem, solve
-from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.graph.aspect_graph import aspect_graph
+from aspect_dist.surfaces.examples import example_surface
 
 
 def main() -> None:

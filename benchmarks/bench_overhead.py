@@ -23,6 +23,7 @@ from dataclasses import replace
 
 from measured import launch
 
+
 def measure(backend: str, workers: int, n_tasks: int) -> dict | None:
     import numpy as np
 

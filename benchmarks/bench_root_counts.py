@@ -23,11 +23,11 @@ import time
 import numpy as np
 
 from aspect_dist import PolynomialSystem
+from aspect_dist.continuation.start.polyhedral import polyhedral_data
+from aspect_dist.continuation.start.root_counts import best_partition, choose, partition_count
 from aspect_dist.curves.tracer import CurveTracer
 from aspect_dist.events.equations import EVENT_CURVES, event_curve
 from aspect_dist.surfaces.examples import example_surface, surface_names
-from aspect_dist.continuation.start.polyhedral import polyhedral_data
-from aspect_dist.continuation.start.root_counts import best_partition, choose, partition_count
 
 
 def _polyhedral(compiled, queue):

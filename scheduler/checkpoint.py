@@ -19,9 +19,9 @@ from pathlib import Path
 
 import msgpack
 
-from aspect_dist.errors import InvalidInputError
 from aspect_dist.continuation.execution import unpack_columns
 from aspect_dist.continuation.plain import pack_array, unpack_array
+from aspect_dist.errors import InvalidInputError
 
 MAGIC = b"aspect-dist checkpoint 2\n"
 FRAME = struct.Struct(">II")

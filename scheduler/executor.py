@@ -13,9 +13,9 @@ import threading
 import msgpack
 import numpy as np
 
-from aspect_dist.errors import SolveError
 from aspect_dist.continuation.execution import Batch, Executor, unpack_columns
 from aspect_dist.continuation.tasks import PlanMissing
+from aspect_dist.errors import SolveError
 
 from .checkpoint import Checkpoint
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import logging
 import time
 
-from aspect_dist.errors import InvalidInputError, SolveError
 from aspect_dist.continuation.tasks import run_task, warm_up
+from aspect_dist.errors import InvalidInputError, SolveError
 
 from .base import Backend
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from concurrent.futures import as_completed
 
-from aspect_dist.errors import InvalidInputError
 from aspect_dist.continuation.tasks import run_task
+from aspect_dist.errors import InvalidInputError
 
 from .base import Backend, completed, prepare_worker
 

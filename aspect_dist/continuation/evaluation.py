@@ -20,7 +20,6 @@ import numpy as np
 
 from .plain import pack_array, unpack_array
 
-
 LANES = 32  # points evaluated together: the inner loops run over them and vectorize (SIMD)
 
 

@@ -2,7 +2,7 @@
 
 Every expensive step of the algorithm — the paths of a solve, the branches of a curve to march,
 the views whose aspects are wanted — is a :class:`Batch`: one plan (plain data any process can
-rebuild), a task kind (:func:`aspect_dist.continuation.tasks.task_kind`) and *items*, rows of arrays that
+rebuild), a :class:`TaskKind` and *items*, rows of arrays that
 are independent of each other.  An :class:`Executor` runs a batch and hands back one result row
 per item; how the items are cut into tasks, where the tasks run, how failures are retried and
 what is checkpointed is the executor's business, never the algorithm's.
@@ -36,13 +36,18 @@ ENTRY_POINTS = "aspect_dist.executors"
 class TaskKind:
     """One kind of task: its plan type and what a task of it computes.
 
+    A kind is defined next to the mathematics it runs, as a module-level constant, and registers
+    itself under its name when that module is imported; a task names its kind and the kind's
+    module, which a worker imports to find it (:func:`aspect_dist.continuation.tasks.task_kind`).
+
     Attributes:
-        name: the kind's name for :func:`aspect_dist.continuation.tasks.task_kind`.
+        name: the kind's name, unique among kinds.
         plan_type: a class with ``from_dict`` (a worker rebuilds the plan from plain data).
         run: ``run(plan, items, options) -> result columns``, one row per item; a row's value
             depends on that item alone, never on the items run beside it.
         max_items: items per task at most (None: as the executor chunks).
         prepare: ``prepare(plan) -> plan`` ready to run (once per process and plan).
+        module: the module defining the kind (default: that of ``run``).
     """
 
     name: str
@@ -50,6 +55,15 @@ class TaskKind:
     run: Callable
     max_items: int | None = None
     prepare: Callable = lambda plan: plan      # noqa: E731
+    module: str = ""
+
+    def __post_init__(self):
+        if not self.module:
+            object.__setattr__(self, "module", self.run.__module__)
+        KINDS[self.name] = self
+
+
+KINDS: dict[str, TaskKind] = {}       # the kinds defined so far, by name
 
 
 @dataclass
@@ -81,12 +95,14 @@ class Batch:
         if len(sizes) != 1:
             raise ValueError(f"batch items of different lengths: {sorted(sizes)}")
         self.n_items = sizes.pop()
-        self.plan_bytes = msgpack.packb({"kind": self.kind.name, "plan": self.plan.to_dict()})
+        self.plan_bytes = msgpack.packb({"kind": self.kind.name, "module": self.kind.module,
+                                         "plan": self.plan.to_dict()})
         self.digest = hashlib.sha256(self.plan_bytes).hexdigest()   # names the plan everywhere
 
     def task(self, indices: np.ndarray) -> bytes:
         """The payload of a task running the items ``indices``."""
-        return msgpack.packb({"kind": self.kind.name, "plan": self.digest, "options": self.options,
+        return msgpack.packb({"kind": self.kind.name, "module": self.kind.module, "plan": self.digest,
+                              "options": self.options,
                               "items": {k: pack_array(v[indices]) for k, v in self.items.items()}})
 
 

@@ -15,20 +15,20 @@ from typing import Sequence
 
 import numpy as np
 
-from .endgame import EndgameOptions, EndStatus, endgame
 from ..errors import InvalidInputError
+from .endgame import EndgameOptions, EndStatus, endgame
 from .evaluation import CompiledSystem
 from .execution import Batch, TaskKind, run_on
 from .homotopy import parameter_homotopy, straight_line
 from .path_result import PathResult, ReturnCode, path_columns, path_results
-from .plain import pack_array, unpack_array
 from .phc import as_system
-from .start.polyhedral import PolyhedralStart
+from .plain import pack_array, unpack_array
 from .polynomial import PolynomialSystem
 from .refine import classify
 from .result import SolveResult, merge
-from .start.root_counts import choose, partition_count, root_counts
 from .start.bezout import MultiHomogeneousStart, TotalDegreeStart, bezout_number
+from .start.polyhedral import PolyhedralStart
+from .start.root_counts import choose, partition_count, root_counts
 from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
 
 START_SYSTEMS = ("total_degree", "multihomogeneous", "polyhedral", "auto")
@@ -360,7 +360,7 @@ def solve(system, *, executor=None, backend: str = "serial", workers: int | None
             (with ``variable_groups``, a partition of the variables by name, or else the best
             partition found), ``"polyhedral"`` (one path per unit of mixed volume, or of stable
             mixed volume where roots may have zero coordinates), or ``"auto"``: the one with
-            the fewest paths (:mod:`.root_counts`; ``variable_groups`` then joins the
+            the fewest paths (:mod:`.start.root_counts`; ``variable_groups`` then joins the
             partitions it compares).  The counts computed are in ``result.root_counts``.
         parameters: values of the system's parameters, for a total-degree or multi-homogeneous solve.
         start_solutions, start_parameters, target_parameters: a parameter homotopy that moves

@@ -1,10 +1,12 @@
-"""The table of task kinds, and the one function every worker runs.
+"""The one function every worker runs, and where it finds a task's kind.
 
-:func:`task_kind` looks up what a task can do — track paths of a solve or of a sweep of parameter
-homotopies (:data:`aspect_dist.continuation.solve.TRACK`), march curve branches
-(:data:`aspect_dist.curves.marching.MARCH`), compute the aspects of views
-(:data:`aspect_dist.graph.aspects.ASPECT`), draw pictures of a surface (:data:`aspect_dist.pictures.render.PICTURE`).  Each kind is defined next to the mathematics it runs;
-adding one touches this table, never the executors, which only move bytes.
+A task names its kind and the module that defines it — tracking the paths of a solve or of a
+sweep of parameter homotopies (:data:`aspect_dist.continuation.solve.TRACK`), marching curve
+branches (:data:`aspect_dist.curves.marching.MARCH`), the aspects of views
+(:data:`aspect_dist.graph.aspects.ASPECT`), pictures of a surface
+(:data:`aspect_dist.pictures.render.PICTURE`).  :func:`task_kind` imports that module the first
+time a task of the kind runs here, and the kind registers itself (:class:`~.execution.TaskKind`);
+adding a kind touches neither this module nor the executors, which only move bytes.
 
 A worker runs :func:`run_task` on a task's payload.  Plans are content-addressed: a task names
 its plan by digest, and a worker keeps the plans it has built in a bounded per-process cache.
@@ -21,19 +23,16 @@ from importlib import import_module
 
 import msgpack
 
-from .execution import pack_columns
+from .execution import KINDS, pack_columns
 from .plain import unpack_array
 from .solve import make_plan, track_paths
 
-# kind name -> (module, attribute); a kind's module is imported when a task of it first runs
-_KINDS = {"track": ("aspect_dist.continuation.solve", "TRACK"), "march": ("aspect_dist.curves.marching", "MARCH"),
-          "aspect": ("aspect_dist.graph.aspects", "ASPECT"), "picture": ("aspect_dist.pictures.render", "PICTURE")}
 
-
-def task_kind(name: str):
-    """The :class:`~aspect_dist.continuation.execution.TaskKind` called ``name``."""
-    module, attribute = _KINDS[name]
-    return getattr(import_module(module), attribute)
+def task_kind(name: str, module: str):
+    """The :class:`~.execution.TaskKind` called ``name``, defined in ``module``."""
+    if name not in KINDS:
+        import_module(module)
+    return KINDS[name]
 
 
 MAX_PLANS = 16      # plans kept per worker; the least recently used is dropped first
@@ -54,7 +53,7 @@ def _plan(digest: str, plan_bytes: bytes | None):
         if hashlib.sha256(plan_bytes).hexdigest() != digest:
             raise ValueError(f"plan {digest[:12]}: the bytes sent do not have that digest")
         d = msgpack.unpackb(plan_bytes)
-        kind = task_kind(d["kind"])
+        kind = task_kind(d["kind"], d["module"])
         plan = kind.prepare(kind.plan_type.from_dict(d["plan"]))
         while len(_PLANS) >= MAX_PLANS:
             del _PLANS[next(iter(_PLANS))]
@@ -73,7 +72,7 @@ def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
     plan = _plan(spec["plan"], plan_bytes)
     started = time.perf_counter()
     items = {k: unpack_array(v) for k, v in spec["items"].items()}
-    columns = task_kind(spec["kind"]).run(plan, items, spec["options"])
+    columns = task_kind(spec["kind"], spec["module"]).run(plan, items, spec["options"])
     return msgpack.packb({"columns": pack_columns(columns), "seconds": time.perf_counter() - started})
 
 

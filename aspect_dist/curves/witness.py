@@ -1,7 +1,7 @@
 """Witness sets of a curve, and the trace test that proves them complete.
 
 A curve ``Γ: P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) whose variables fall into groups
-(``X``, ``V``, ``μ``, ... of :mod:`.events`) is a curve in a product of spaces, with one degree
+(``X``, ``V``, ``μ``, ... of :mod:`aspect_dist.events.equations`) is a curve in a product of spaces, with one degree
 per group: the number of points where it meets a generic hyperplane ``α · X_g = β`` in the
 variables ``X_g`` of group ``g``.  That section, solved once from scratch, is the group's
 *witness set*.  Any other hyperplane of the group — a coordinate hyperplane ``X_j = c`` of a

@@ -1,7 +1,7 @@
 """The curves of visual events of an implicit surface, as polynomial systems (Sect. 2, App. B).
 
 Every event is a real curve ``Ω`` of ``n`` equations in ``n + 1`` unknowns, traced by
-:func:`~aspect_dist.curves.tracer.trace_curve`; its points give the surface points ``Γ`` and the viewing
+:func:`~aspect_dist.curves.trace.trace_curve`; its points give the surface points ``Γ`` and the viewing
 direction ``V`` of the event (the view sphere curve ``Δ``).
 
 The line through ``X`` along ``V`` meets the surface where ``f(s) = F(X + sV) = Σ_k c_k s^k``
@@ -46,6 +46,7 @@ import sympy
 
 from ..errors import InvalidInputError
 from ..surfaces.implicit import XYZ, ImplicitSurface
+from ..surfaces.rays import V_SYMBOLS, line_coefficients
 
 EVENT_CURVES = ("parabolic", "flecnodal", "tangent_crossing", "cusp_crossing", "triple_point")
 # the visual events of Kergosien's catalogue, by the curve that carries them
@@ -54,7 +55,6 @@ EVENT_KINDS = {"parabolic": ("lip", "beak_to_beak"), "flecnodal": ("swallowtail"
                "triple_point": ("triple_point",)}
 # the smallest degree of a surface (containing no line) with the event
 MINIMUM_DEGREE = {"parabolic": 2, "flecnodal": 4, "tangent_crossing": 4, "cusp_crossing": 5, "triple_point": 6}
-V_SYMBOLS = sympy.symbols("a b c")
 MU, NU, W, U = sympy.symbols("mu nu w u")   # distances from X_1 to X_2, X_3 along V; their saturations
 MIN_SEPARATION = 1e-3      # the closest contact points of a traced multilocal event, over the box size
 V_BOX = 1.0 + 1e-2         # the box of a unit direction's coordinates
@@ -95,13 +95,6 @@ class EventCurve:
         computed from ``X``)."""
         V = P[:, 3:6]
         return V / np.linalg.norm(V, axis=1, keepdims=True)
-
-
-def line_coefficients(F, X=XYZ, V=V_SYMBOLS) -> list:
-    """``c_0, ..., c_d`` of ``F(X + sV) = Σ c_k s^k``: ``c_k = D^k F(X)[V]^k / k!``."""
-    s = sympy.Symbol("_s")
-    f = sympy.Poly(sympy.expand(F.subs({x: x + s * v for x, v in zip(X, V)}, simultaneous=True)), s)
-    return [sympy.expand(f.coeff_monomial(s ** k)) for k in range(f.degree() + 1)]
 
 
 def parabolic_equation(F, X=XYZ) -> sympy.Expr:

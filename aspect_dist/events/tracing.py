@@ -1,7 +1,7 @@
 """Step 1 of the algorithm: trace every visual event curve and map it to the view sphere (Sect. 3.1).
 
-For each event curve ``Ω`` (:mod:`.events`) the real branches are traced with
-:func:`~aspect_dist.curves.tracer.trace_curve`; each arc gives a :class:`VisualEvent` with its surface
+For each event curve ``Ω`` (:mod:`aspect_dist.events.equations`) the real branches are traced with
+:func:`~aspect_dist.curves.trace.trace_curve`; each arc gives a :class:`VisualEvent` with its surface
 curve ``Γ`` (the contact points) and its view sphere curve ``Δ`` (unit directions ``V``).
 
 * Parabolic arcs: ``V`` is the asymptotic direction at each point (eq. 11: the null direction of
@@ -28,13 +28,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
-from ..errors import InvalidInputError
 from ..continuation.execution import run_on
-from .equations import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
-from ..surfaces.parametric import ParametricSurface
 from ..continuation.polynomial import PolynomialSystem
-from ..surfaces.rational import RationalSurface
+from ..errors import InvalidInputError
 from ..surfaces.implicit import XYZ, ImplicitSurface
+from ..surfaces.parametric import ParametricSurface
+from ..surfaces.rational import RationalSurface
+from .equations import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
+from .parametric import LOCAL_CURVES, check_local, parametric_event_curve
 
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
 MAX_STEP = 0.005             # largest step of a surface polyline, over the box diagonal
@@ -137,7 +138,7 @@ class _ParametricGeometry:
 
     def curves(self, names):
         for name in names:
-            yield name, self.surface.event_curve(name), ""
+            yield name, parametric_event_curve(self.surface, name), ""
 
     def contacts(self, curve, P):
         return [self.surface.point(P[:, :2])]
@@ -216,7 +217,7 @@ def project_onto(compiled, Y: np.ndarray) -> np.ndarray:
 
 def _positive_mu(compiled, P: np.ndarray) -> list[np.ndarray]:
     """The pieces of a tangent-crossing polyline with ``μ > 0``, ending where ``μ = 0`` (the
-    other side is their mirror image, see :mod:`.events`)."""
+    other side is their mirror image, see :mod:`aspect_dist.events.equations`)."""
     mu = P[:, 6]
     pieces, current = [], []
     for k in range(len(P)):
@@ -267,9 +268,9 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
             :class:`~aspect_dist.surfaces.rational.RationalSurface` (see :func:`_rational_events`).
         kinds: the event curves to trace (names from :data:`~aspect_dist.events.equations.EVENT_CURVES`);
             default all of them (for a parametric surface the local ones).  A curve that the
-            degree rules out (see :mod:`.events`) is not traced.
+            degree rules out (see :mod:`aspect_dist.events.equations`) is not traced.
         critical: how each trace finds its critical points (see
-            :func:`~aspect_dist.curves.tracer.trace_curve`): ``"sampled"`` — from slices, without the
+            :func:`~aspect_dist.curves.trace.trace_curve`): ``"sampled"`` — from slices, without the
             critical systems' start paths (for a quartic's tangent crossings 55,024 of them,
             almost all ending at infinity); ``"exact"`` (or ``"solve"``) — every root of the
             critical system.
@@ -283,7 +284,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     Raises:
         InvalidInputError: ``surface`` is not a surface, or ``kinds`` names an unknown curve.
     """
-    from ..curves.tracer import CRITICAL_MODES, path_estimate, trace_curve
+    from ..curves.trace import CRITICAL_MODES, path_estimate, trace_curve
 
     if isinstance(surface, RationalSurface):
         return _rational_events(surface, kinds, critical, executor, backend, workers, scheduler, seed, report, stats)
@@ -292,7 +293,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
         names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
     elif isinstance(surface, ParametricSurface):
         geometry = _ParametricGeometry(surface)
-        names = ParametricSurface.EVENT_CURVES if kinds is None else [str(k) for k in kinds]
+        names = LOCAL_CURVES if kinds is None else [str(k) for k in kinds]
     else:
         raise InvalidInputError(f"surface: expected an ImplicitSurface or a ParametricSurface, got "
                                 f"{type(surface).__name__}")
@@ -302,7 +303,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     if unknown:
         raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
     if isinstance(surface, ParametricSurface):
-        surface.check_kinds(names)              # before any work
+        check_local(names)              # before any work
     say = report or (lambda line: None)
 
     def trace(ex, name):
@@ -342,13 +343,13 @@ def _rational_events(surface: RationalSurface, kinds, critical, executor, backen
                      stats) -> list[VisualEvent]:
     """The events of a closed rational surface: its local event curves traced in parameter
     space in each of its four charts (cut at the charts' edges), its multilocal ones on its
-    implicit equation (see :mod:`.rational` for why)."""
+    implicit equation (see :mod:`aspect_dist.surfaces.rational` for why)."""
     names = EVENT_CURVES if kinds is None else [str(k) for k in kinds]
     unknown = [k for k in names if k not in EVENT_CURVES]
     if unknown:
         raise InvalidInputError(f"kinds: expected names among {', '.join(EVENT_CURVES)}, got {', '.join(unknown)}")
-    local = [n for n in names if n in ParametricSurface.EVENT_CURVES]
-    multilocal = [n for n in names if n not in ParametricSurface.EVENT_CURVES]
+    local = [n for n in names if n in LOCAL_CURVES]
+    multilocal = [n for n in names if n not in LOCAL_CURVES]
     say = report or (lambda line: None)
 
     def traced(ex, part, names, label):
@@ -378,8 +379,8 @@ def completeness(stats: dict, critical: str) -> dict:
     """The ``completeness`` block of ``events.json`` and ``aspect_graph.json`` from the
     :func:`visual_events` ``stats``: how the critical points were found; whether every trace
     is proved complete — its sections moved from witness sets that passed the trace test
-    (:mod:`.witness`), and its critical system solved with no path lost; how many points
-    were certified (:mod:`.certify`) and how many not; and the same per event curve, with its
+    (:mod:`aspect_dist.curves.witness`), and its critical system solved with no path lost; how many points
+    were certified (:mod:`aspect_dist.continuation.certify`) and how many not; and the same per event curve, with its
     witness sets (degree, paths, trace test) and the points left uncertified."""
     curves = {name: {k: st[k] for k in ("critical", "critical_points", "sections_proved_complete", "proved_complete",
                                          "certified_points", "uncertified_points", "uncertified", "paths",

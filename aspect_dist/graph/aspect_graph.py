@@ -4,7 +4,7 @@
 
 1. the visual events (:func:`~aspect_dist.events.tracing.visual_events`, Sect. 3.1);
 2. for an opaque object, the pieces of their view sphere curves that are visible
-   (:mod:`.visibility`, Sect. 3.2);
+   (:mod:`.occlusion`, Sect. 3.2);
 3. the decomposition of the view sphere by those curves into maximal regions, with a sample
    view in each and the adjacencies labelled by event (:mod:`.sphere`, Sect. 3.3);
 4. the aspect of each region, at its sample view (:mod:`.aspects`, Sect. 3.4), one task per region.
@@ -24,10 +24,10 @@ from pathlib import Path
 import networkx as nx
 import numpy as np
 
-from .aspects import Aspect, aspects_at, unit_view
-from ..errors import InvalidInputError
 from ..continuation.execution import run_on
 from ..continuation.plain import read_json
+from ..errors import InvalidInputError
+from .aspects import Aspect, aspects_at, unit_view
 
 
 @dataclass
@@ -169,12 +169,13 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
         InvalidInputError: ``surface`` is neither an implicit nor a closed rational surface (a
             patch over a domain bounds no solid), or ``kinds`` names an unknown curve.
     """
-    from .sphere import decompose_sphere
+    from ..events.tracing import completeness as completeness_of
+    from ..events.tracing import visual_events
+    from ..surfaces.implicit import ImplicitSurface
     from ..surfaces.parametric import ParametricSurface
     from ..surfaces.rational import RationalSurface, implicit_of
-    from ..surfaces.implicit import ImplicitSurface
     from .occlusion import occlusion_pieces
-    from ..events.tracing import completeness as completeness_of, visual_events
+    from .sphere import decompose_sphere
 
     if isinstance(surface, ParametricSurface):
         raise InvalidInputError("surface: a parametric patch over a domain bounds no solid, so it has no aspect graph "

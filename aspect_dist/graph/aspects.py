@@ -2,7 +2,7 @@
 
 For a view ``V`` (rays travel along ``+V``) the *contour generator* is the real curve
 ``F = 0, ∇F · V = 0`` (the points where the line of sight grazes the surface).  It is traced with
-:func:`~aspect_dist.curves.tracer.trace_curve`, densified on the curve by Gauss–Newton projection, and
+:func:`~aspect_dist.curves.trace.trace_curve`, densified on the curve by Gauss–Newton projection, and
 projected orthographically onto the image plane spanned by ``e1, e2 ⟂ V``.
 
 * **Cusps** are the contour points where ``V`` is an asymptotic direction (eq. 11:
@@ -34,13 +34,13 @@ import networkx as nx
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..errors import InvalidInputError
 from ..continuation.execution import Batch, TaskKind, run_on
 from ..continuation.polynomial import PolynomialSystem
+from ..errors import InvalidInputError
+from ..events.tracing import project_onto, subdivided
+from ..surfaces.implicit import XYZ
 from ..surfaces.rational import implicit_of
 from ..surfaces.rays import ray_caster
-from ..surfaces.implicit import XYZ
-from ..events.tracing import project_onto, subdivided
 
 MAX_STEP = 0.003        # largest step of a contour polyline, over the box diagonal
 HIDDEN_TOL = 1e-6       # ray parameters below -HIDDEN_TOL * diagonal hide a contour point
@@ -129,7 +129,7 @@ class ContourGeometry:
         Along ``V`` itself the sweep could miss the whole curve: seen along the normal of a
         mirror plane, the contour generator contains that plane's section (``∇F · V`` has the
         plane's equation as a factor), which a sweep across the plane meets at one instant."""
-        from ..curves.tracer import trace_curve
+        from ..curves.trace import trace_curve
 
         faces = [] if self.surface.bounded else None
         return trace_curve([self.surface.F, self.G], XYZ, self.surface.box, faces=faces, seed=seed,

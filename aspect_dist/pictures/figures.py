@@ -15,8 +15,21 @@ from pathlib import Path
 import numpy as np
 
 from .render import Renderer, pictures_at
-from .view_maps import (band_coordinates, band_frame, band_grid, frame_about, front_runs, globe, hemisphere_grid,
-                        hemispheres, lambert, lambert_inverse, map_frame, oblique_view, region_colours)
+from .view_maps import (
+    band_coordinates,
+    band_frame,
+    band_grid,
+    frame_about,
+    front_runs,
+    globe,
+    hemisphere_grid,
+    hemispheres,
+    lambert,
+    lambert_inverse,
+    map_frame,
+    oblique_view,
+    region_colours,
+)
 
 COLOURS = {"lip": "tab:red", "beak_to_beak": "tab:orange", "swallowtail": "tab:blue",
            "tangent_crossing": "tab:green", "cusp_crossing": "tab:purple", "triple_point": "tab:brown"}

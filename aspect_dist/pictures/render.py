@@ -23,11 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from ..graph.aspects import HIDDEN_TOL, unit_view
 from ..continuation.execution import Batch, TaskKind, run_on
+from ..graph.aspects import HIDDEN_TOL, unit_view
+from ..surfaces.implicit import XYZ
 from ..surfaces.rational import implicit_of
 from ..surfaces.rays import RayCaster, within
-from ..surfaces.implicit import XYZ
 from .view_maps import LIGHT, frame_about
 
 AMBIENT, DIFFUSE, SPECULAR, SHININESS = 0.25, 0.65, 0.3, 30.0

@@ -1,28 +1,9 @@
-"""Built-in examples, by name: the benchmark systems of the literature and the surfaces."""
+"""Built-in surfaces, by name: quartics of the paper's figures and of our own, and closed rational
+surfaces, each described where it is defined."""
 
 from __future__ import annotations
 
-from importlib import resources
-
 from ..errors import InvalidInputError
-from ..continuation.phc import parse_phc
-from ..continuation.polynomial import PolynomialSystem
-
-SYSTEMS_PACKAGE = "aspect_dist.continuation.systems"
-
-
-def example_names() -> list[str]:
-    """Names of the built-in polynomial systems (``cyclic5``, ``katsura5``, ...)."""
-    return sorted(p.name[:-4] for p in resources.files(SYSTEMS_PACKAGE).iterdir() if p.name.endswith(".phc"))
-
-
-def example_system(name: str) -> PolynomialSystem:
-    """The built-in system ``name`` (see :func:`example_names`)."""
-    if name not in example_names():
-        raise InvalidInputError(f"example: unknown system {name!r}; built-in: {', '.join(example_names())}")
-    text = resources.files(SYSTEMS_PACKAGE).joinpath(f"{name}.phc").read_text()
-    return parse_phc(text, source=name)
-
 
 # Built-in surfaces: name -> (F(x, y, z), box or None (proved bounded), description)
 SURFACES = {
@@ -104,8 +85,8 @@ def surface_names() -> list[str]:
 def example_surface(name: str, seed: int = 0):
     """The built-in surface ``name`` (see :func:`surface_names`): an :class:`ImplicitSurface`,
     or a :class:`~aspect_dist.surfaces.rational.RationalSurface` for those of :data:`RATIONAL_SURFACES`."""
-    from .rational import RationalSurface
     from .implicit import ImplicitSurface
+    from .rational import RationalSurface
 
     if name in RATIONAL_SURFACES:
         return RationalSurface(*RATIONAL_SURFACES[name][0], name=name, seed=seed)

@@ -42,10 +42,10 @@ from typing import NamedTuple
 import numpy as np
 import sympy
 
-from ..curves.tracer import parse_box
-from ..errors import InvalidInputError, SystemFormatError
 from ..continuation.polynomial import PolynomialSystem, parse_polynomial
 from ..continuation.solve import solve
+from ..curves.trace import parse_box
+from ..errors import InvalidInputError, SystemFormatError
 
 XYZ = sympy.symbols("x y z")
 REAL_TOL = 1e-6          # relative imaginary part under which a solution is a real point

@@ -1,22 +1,12 @@
-"""Parametric surfaces ``X(u, v)``, rational in ``u, v`` (App. A), and their local events.
+"""Parametric surfaces ``X(u, v)``, rational in ``u, v`` (App. A): their checks and geometry.
 
 Write ``X = P / W`` with polynomials ``P`` (three) and ``W`` (the common denominator).  Scaled
 derivatives keep everything polynomial: ``X_u = (P_u W - P W_u) / W^2``, ``X_uu = (∂_u(W^2 X_u) W
 - 2 W_u W^2 X_u) / W^3``, ...; every quantity below is one of these times a power of ``W``, which
 does not vanish on the domain, so the equations keep their real zeros.
 
-* Parabolic curves (eq. 5): ``e g - f^2 = 0`` with ``e, f, g = X_uu · N, X_uv · N, X_vv · N`` and
-  ``N = X_u × X_v`` (unnormalized: the scale cancels) — a curve in the ``(u, v)`` plane.  The
-  asymptotic direction (eq. 4) is the double root ``(p, q)`` of ``e p^2 + 2 f p q + g q^2``.
-* Flecnodal curves (eq. 6): along an asymptotic curve with ``(u', v') = (p, q)``, the derivative
-  of eq. (4) and ``(A' × A'') · N = 0`` are two linear equations in ``(u'', v'')`` whose matrix
-  is singular (``(p, q)`` is in its kernel); they are compatible exactly where
-  ``W m_21 b_1 - m_11 b_2 = 0`` (``m``, ``b`` the scaled matrix and right-hand sides).  With eq. (4)
-  and ``p^2 + q^2 = 1`` this is a curve in ``(u, v, p, q)``.
-
-Factors of ``W`` and of the common factor of ``N``'s components are removed from the event
-equations: they vanish only at poles or singular points of the parametrization, which the checks
-exclude from the domain.
+The event curves traced in the parameter plane (eqs. 4–6) are built from these quantities by
+:mod:`aspect_dist.events.parametric`.
 """
 
 from __future__ import annotations
@@ -26,14 +16,12 @@ from functools import reduce
 import numpy as np
 import sympy
 
-from ..errors import InvalidInputError, SystemFormatError
-from ..events.equations import V_BOX, EventCurve
 from ..continuation.polynomial import PolynomialSystem
-from .implicit import SingularSurfaceError, _expression, _real, point_text
 from ..continuation.solve import solve
+from ..errors import InvalidInputError, SystemFormatError
+from .implicit import SingularSurfaceError, _expression, _real, point_text
 
 UV = sympy.symbols("u v")
-PQ = sympy.symbols("p q")
 
 
 def _domain(domain) -> tuple[np.ndarray, np.ndarray]:
@@ -45,21 +33,6 @@ def _domain(domain) -> tuple[np.ndarray, np.ndarray]:
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()) or (hi <= lo).any():
         raise InvalidInputError(f"domain: bounds must be finite with lo < hi, got {domain!r}")
     return lo, hi
-
-
-def _without(expr, factors) -> sympy.Expr:
-    """``expr`` with every power of the given factors divided out."""
-    poly = sympy.Poly(expr, *UV, *PQ)
-    for f in factors:
-        fp = sympy.Poly(f, *UV, *PQ)
-        if fp.total_degree() == 0:
-            continue
-        while True:
-            q, r = sympy.div(poly, fp)
-            if not r.is_zero:
-                break
-            poly = q
-    return poly.as_expr()
 
 
 class ParametricSurface:
@@ -78,7 +51,6 @@ class ParametricSurface:
 
     kind = "parametric"
     variables = UV
-    EVENT_CURVES = ("parabolic", "flecnodal")
 
     def __init__(self, X, Y, Z, domain, *, name: str | None = None, seed: int = 0):
         exprs = [sympy.together(_expression(c, f"surface: coordinate {k}")) for k, c in zip("XYZ", (X, Y, Z))]
@@ -126,7 +98,7 @@ class ParametricSurface:
         self.nonvanishing = [f for f, _ in sympy.factor_list(W * self.content)[1]]
 
     def _check(self):
-        from ..curves.tracer import trace_curve
+        from ..curves.trace import trace_curve
 
         u, v = UV
 
@@ -222,45 +194,6 @@ class ParametricSurface:
             H = np.einsum("kij,k->ij", np.asarray(self._hessN(a, b), dtype=float), w)
             out[k] = np.linalg.det(H) > 0
         return out
-
-    # -- event systems ----------------------------------------------------------------------
-    def parabolic_equation(self) -> sympy.Expr:
-        e, f, g = self.efg
-        return _without(sympy.expand(e * g - f ** 2), self.nonvanishing)
-
-    def flecnodal_equations(self) -> list:
-        p, q = PQ
-        e, f, g = self.efg
-        u, v = UV
-        E = sympy.expand(e * p ** 2 + 2 * f * p * q + g * q ** 2)
-        b1 = sympy.expand((sympy.diff(e, u) * p + sympy.diff(e, v) * q) * p ** 2
-                          + 2 * (sympy.diff(f, u) * p + sympy.diff(f, v) * q) * p * q
-                          + (sympy.diff(g, u) * p + sympy.diff(g, v) * q) * q ** 2)
-        m11 = 2 * (e * p + f * q)
-        A1 = p * self.Xu + q * self.Xv
-        S = p ** 2 * self.Xuu + 2 * p * q * self.Xuv + q ** 2 * self.Xvv
-        m21 = sympy.Matrix.hstack(A1, self.Xu, self.N).det()
-        b2 = sympy.Matrix.hstack(A1, S, self.N).det()
-        flec = sympy.expand(self.W * m21 * b1 - m11 * b2)
-        return [_without(E, self.nonvanishing), _without(flec, self.nonvanishing), p ** 2 + q ** 2 - 1]
-
-    def check_kinds(self, names) -> None:
-        """Refuse the event curves not implemented for parametric surfaces (the multilocal ones)."""
-        for name in names:
-            if name not in self.EVENT_CURVES:
-                raise InvalidInputError(f"kinds: the {name} events of a parametric surface are not implemented; "
-                                        "trace them on its implicit equation")
-
-    def event_curve(self, name: str):
-        """The system of a local event curve in the parameter plane (see the module's description)."""
-        self.check_kinds([name])
-        u, v = UV
-        if name == "parabolic":
-            return EventCurve(name, [self.parabolic_equation()], [u, v], None, self.lo.copy(), self.hi.copy(),
-                              ["u", "v"])
-        box = np.full(2, V_BOX)
-        return EventCurve(name, self.flecnodal_equations(), [u, v, *PQ], [["u", "v"], ["p", "q"]],
-                          np.r_[self.lo, -box], np.r_[self.hi, box], ["u", "v"])
 
     def to_dict(self) -> dict:
         return {"kind": self.kind, "coordinates": [str(e) for e in self.expressions], "name": self.name,

@@ -44,9 +44,9 @@ from sympy import QQ
 from sympy.polys.matrices import DomainMatrix
 
 from ..errors import InvalidInputError
+from .implicit import XYZ, ImplicitSurface, SingularSurfaceError, _expression
 from .parametric import UV, ParametricSurface
 from .rays import RayCaster
-from .implicit import XYZ, ImplicitSurface, SingularSurfaceError, _expression
 
 CHART = 1.3              # the charts |u| <= c and |1/u| <= 1/c (and the same for v)
 MAX_DEGREE = 8           # highest implicit degree tried
@@ -82,7 +82,6 @@ class RationalSurface:
 
     kind = "rational"
     variables = UV
-    EVENT_CURVES = ParametricSurface.EVENT_CURVES
 
     def __init__(self, X, Y, Z, *, name: str | None = None, seed: int = 0, _solid=None):
         self.expressions = [sympy.nsimplify(sympy.together(_expression(c, f"surface: coordinate {k}")), rational=True)

@@ -14,11 +14,18 @@ import weakref
 import numpy as np
 import sympy
 
-from ..events.equations import V_SYMBOLS, line_coefficients
 from .implicit import XYZ
 
+V_SYMBOLS = sympy.symbols("a b c")     # a direction V of the line X + tV
 REAL_TOL = 1e-8     # relative imaginary part under which a root is real
 BOX_PAD = 1e-6      # hits this far outside a bounded surface's box (relative to its size) are kept
+
+
+def line_coefficients(F, X=XYZ, V=V_SYMBOLS) -> list:
+    """``c_0, ..., c_d`` of ``F(X + sV) = Σ c_k s^k``: ``c_k = D^k F(X)[V]^k / k!``."""
+    s = sympy.Symbol("_s")
+    f = sympy.Poly(sympy.expand(F.subs({x: x + s * v for x, v in zip(X, V)}, simultaneous=True)), s)
+    return [sympy.expand(f.coeff_monomial(s ** k)) for k in range(f.degree() + 1)]
 
 
 class RayCaster:

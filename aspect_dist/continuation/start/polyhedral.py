@@ -29,12 +29,12 @@ from functools import cached_property
 
 import numpy as np
 
-from .binomial import BinomialSystem
 from ..evaluation import CompiledSystem
 from ..homotopy import Homotopy
-from .mixed_cells import stable_cells, supports_of, torus_cells
 from ..plain import pack_array, unpack_array
 from ..tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
+from .binomial import BinomialSystem
+from .mixed_cells import stable_cells, supports_of, torus_cells
 
 
 def nonzero_at_roots(system: CompiledSystem) -> np.ndarray:

@@ -18,9 +18,9 @@ import time
 import numpy as np
 
 from ..evaluation import CompiledSystem
+from .bezout import bezout_number
 from .mixed_cells import BudgetExceeded, supports_of, torus_cells
 from .polyhedral import polyhedral_data
-from .bezout import bezout_number
 
 EXHAUSTIVE_VARIABLES = 6
 # The work (:func:`.mixed_cells.work_of`, about 1 ns a unit here) auto's mixed-cell searches may do
