@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from helpers import DATA, find_tool, free_port, stop
 
 
@@ -54,8 +53,8 @@ def dask_cluster():
 @pytest.fixture(scope="session")
 def torus_events():
     """The torus's local events (serial) and the statistics of their traces."""
-    from aspect_dist.surfaces.examples import example_surface
     from aspect_dist.events.tracing import visual_events
+    from aspect_dist.surfaces.examples import example_surface
 
     stats = {}
     return visual_events(example_surface("torus"), kinds=["parabolic", "flecnodal"], stats=stats), stats
@@ -64,9 +63,9 @@ def torus_events():
 @pytest.fixture(scope="session")
 def graphs():
     """Aspect graphs by (example, opaque), the events of each example traced once."""
-    from aspect_dist.surfaces.examples import example_surface
-    from aspect_dist.graph.aspect_graph import aspect_graph
     from aspect_dist.events.tracing import visual_events
+    from aspect_dist.graph.aspect_graph import aspect_graph
+    from aspect_dist.surfaces.examples import example_surface
 
     events, cache = {}, {}
 
@@ -80,3 +79,15 @@ def graphs():
         return cache[name, opaque]
 
     return get
+
+
+# Tests that share a session fixture's costly result run on one worker under pytest-xdist
+# (``-n 2 --dist loadgroup``, the README's test command), which then computes it once.
+SHARED = ("graphs", "torus_events")
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        shared = [f for f in SHARED if f in getattr(item, "fixturenames", ())]
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(shared[0]))

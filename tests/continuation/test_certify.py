@@ -3,9 +3,9 @@
 import numpy as np
 
 from aspect_dist.continuation.certify import certify, with_hyperplane
-from aspect_dist.curves.tracer import trace_curve
-from aspect_dist.events.equations import event_curve
 from aspect_dist.continuation.polynomial import PolynomialSystem
+from aspect_dist.curves.trace import trace_curve
+from aspect_dist.events.equations import event_curve
 from aspect_dist.surfaces.implicit import ImplicitSurface
 
 

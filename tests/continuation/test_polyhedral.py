@@ -12,7 +12,6 @@ from aspect_dist.continuation.start.mixed_cells import feasible, mixed_cells, ra
 from aspect_dist.continuation.start.polyhedral import nonzero_at_roots
 from aspect_dist.continuation.start.root_counts import best_partition, choose, root_counts
 
-
 # -- counts against closed forms and PHCpack 2.4.86 (phc -b, "ROOT COUNTS") ----------------------
 
 @pytest.mark.parametrize("name, mv, smv", [

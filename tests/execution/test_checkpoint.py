@@ -6,12 +6,12 @@ import subprocess
 import sys
 
 import pytest
+from test_dask_cluster import _wait_for_records
 
 import aspect_dist as ad
 from aspect_dist.cli import main
 from scheduler import CheckpointError
 from scheduler.checkpoint import MAGIC
-from test_dask_cluster import _wait_for_records
 
 
 def _cli(*args):

@@ -22,7 +22,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from helpers import free_port, tool
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]

@@ -7,14 +7,13 @@ import sys
 
 import numpy as np
 import pytest
-
-from aspect_dist import InvalidInputError
-from aspect_dist.graph.aspects import aspects_at
-from aspect_dist.surfaces.examples import example_surface
-from aspect_dist.graph.aspect_graph import AspectGraph, aspect_graph
-
 from helpers import tool
 from raster import raster_topology
+
+from aspect_dist import InvalidInputError
+from aspect_dist.graph.aspect_graph import AspectGraph, aspect_graph
+from aspect_dist.graph.aspects import aspects_at
+from aspect_dist.surfaces.examples import example_surface
 
 EXAMPLES = ["ellipsoid", "torus", "bean", "squash", "dimpled"]
 FAR = np.radians(2.0)      # views closer than this to an event curve are not compared

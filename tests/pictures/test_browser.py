@@ -13,8 +13,8 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.pictures.viewer import write_viewer
+from aspect_dist.surfaces.examples import example_surface
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 DRIVER = shutil.which("chromedriver")

@@ -9,9 +9,9 @@ import sympy
 
 import aspect_dist as ad
 import aspect_dist.surfaces.implicit as surfaces
-from aspect_dist.surfaces.examples import SURFACES, example_surface
 from aspect_dist.continuation.path_result import ReturnCode
 from aspect_dist.continuation.result import SolveResult
+from aspect_dist.surfaces.examples import SURFACES, example_surface
 from aspect_dist.surfaces.implicit import XYZ, ImplicitSurface, UnboundedSurfaceError
 
 AXIS = np.array([2.0, 3.0, 6.0]) / 7          # the tilted peanut's axis

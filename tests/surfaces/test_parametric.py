@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from aspect_dist.errors import InvalidInputError, SystemFormatError
-from aspect_dist.surfaces.parametric import ParametricSurface
-from aspect_dist.surfaces.implicit import SingularSurfaceError
 from aspect_dist.events.tracing import visual_events
+from aspect_dist.surfaces.implicit import SingularSurfaceError
+from aspect_dist.surfaces.parametric import ParametricSurface
 
 COS_U, SIN_U = "(1 - u**2)/(1 + u**2)", "2*u/(1 + u**2)"
 L = 4.0                              # u in [-L, L]: the longitudes |θ| < 2 atan(L)

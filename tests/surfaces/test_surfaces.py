@@ -6,8 +6,8 @@ import sympy
 
 from aspect_dist.errors import InvalidInputError, SystemFormatError
 from aspect_dist.surfaces.examples import SURFACES, example_surface
-from aspect_dist.surfaces.rays import RayCaster
 from aspect_dist.surfaces.implicit import XYZ, ImplicitSurface, SingularSurfaceError, UnboundedSurfaceError
+from aspect_dist.surfaces.rays import RayCaster
 
 
 def test_a_cone_is_refused_and_its_vertex_named():
