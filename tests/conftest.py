@@ -3,12 +3,23 @@ graphs) and the skip of the ``mpi`` tests where ``mpiexec`` is missing."""
 
 from __future__ import annotations
 
+import collections
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 from helpers import DATA, find_tool, free_port, stop
+
+
+def pytest_configure(config):
+    """Under pytest-xdist, compile the numba kernels once, here, before the workers start: on a
+    fresh clone there is no cache yet, and each worker, and each pool process started before the
+    cache is written, would compile them again (about 40 s of a core each)."""
+    if getattr(config.option, "numprocesses", None) and not hasattr(config, "workerinput"):
+        from aspect_dist.continuation.tasks import warm_up
+
+        warm_up()
 
 
 def pytest_runtest_setup(item):
@@ -81,13 +92,46 @@ def graphs():
     return get
 
 
-# Tests that share a session fixture's costly result run on one worker under pytest-xdist
-# (``-n 2 --dist loadgroup``, the README's test command), which then computes it once.
-SHARED = ("graphs", "torus_events")
+
+def _shared_keys(item) -> list[str]:
+    """The module- and session-scoped fixtures of this suite that ``item`` uses.  ``graphs``
+    caches one aspect graph per example: a test parametrized by an example's ``name`` shares
+    only that example's."""
+    keys = []
+    for name, defs in item._fixtureinfo.name2fixturedefs.items() if hasattr(item, "_fixtureinfo") else ():
+        fixture = defs[-1]
+        if fixture.scope == "session" and fixture.baseid.startswith("tests"):
+            example = getattr(item, "callspec", None) and item.callspec.params.get("name")
+            keys.append(f"{name}[{example}]" if name == "graphs" and example else name)
+        elif fixture.scope == "module" and fixture.baseid.startswith("tests"):
+            keys.append(f"{item.module.__name__}::{name}")
+    return keys
 
 
 def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (``-n 2 --dist loadgroup``, the README's test command) the tests that
+    share a module- or session-scoped fixture of this suite run on one worker, which builds it
+    once: the fixtures a test shares join their groups, and the test joins the group.  On a
+    worker the slow tests come first, then the largest groups, so that no long one comes last."""
+    parent = {}
+
+    def find(key):
+        while parent.setdefault(key, key) != key:
+            key = parent[key]
+        return key
+
+    shared = {}
     for item in items:
-        shared = [f for f in SHARED if f in getattr(item, "fixturenames", ())]
-        if shared:
-            item.add_marker(pytest.mark.xdist_group(shared[0]))
+        keys = _shared_keys(item)
+        for key in keys[1:]:
+            parent[find(key)] = find(keys[0])
+        if keys:
+            shared[item] = keys[0]
+    groups = {item: find(key) for item, key in shared.items()}
+    for item, group in groups.items():
+        item.add_marker(pytest.mark.xdist_group(group))
+    if hasattr(config, "workerinput"):
+        size = collections.Counter(groups.values())
+        order = {item: k for k, item in enumerate(items)}
+        items.sort(key=lambda item: (item.get_closest_marker("slow") is None, -size[groups.get(item)] if item in groups
+                                     else 0, order[item]))

@@ -72,11 +72,12 @@ def test_torus_bands(graphs, opaque, expected):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in EXAMPLES if n != "torus"])
 def test_view_sampling(graphs, name):
-    """120 random views: each located in a region; away from the event curves the aspect seen
+    """The regions' areas sum to 4π, and 120 random views: each located in a region; away from the event curves the aspect seen
     from the view is its region's, and the image's components and holes are those counted on a
     ray-cast raster.  (The torus's graph is sampled at 200 views through the rational torus,
     whose graph test_rational finds equal to it.)"""
     g = graphs(name)
+    assert sum(r.area for r in g.regions) == pytest.approx(4 * np.pi, abs=1e-6)
     surface = example_surface(name)
     rng = np.random.default_rng(2026)
     views = rng.normal(size=(120, 3))
@@ -99,10 +100,9 @@ def test_view_sampling(graphs, name):
         assert raster_topology(surface, V) == (a.components, a.holes), f"view {V.tolist()}"
 
 
-@pytest.mark.slow
-def test_areas_sum_to_the_sphere(graphs):
-    for name in ("torus", "dimpled"):
-        assert sum(r.area for r in graphs(name).regions) == pytest.approx(4 * np.pi, abs=1e-6)
+def test_the_torus_areas_sum_to_the_sphere(graphs):
+    """(Every sampled example's areas are summed in test_view_sampling.)"""
+    assert sum(r.area for r in graphs("torus").regions) == pytest.approx(4 * np.pi, abs=1e-6)
 
 
 def test_json_graphml_and_locate_round_trip(graphs, tmp_path):

@@ -148,18 +148,21 @@ def test_the_rational_torus_has_the_torus_graph(graphs, rational_graphs, opaque)
     assert _distance(np.concatenate(theirs), mine).max() < 1e-4
 
 
-@pytest.mark.parametrize("name", ["torus-rational", "cyclide"])
-def test_view_sampling_against_the_parametrization(request, name):
+def test_view_sampling_of_the_rational_torus(rational_torus, rational_graphs):
+    _sample_views(rational_torus, rational_graphs[True])
+
+
+def test_view_sampling_of_the_cyclide(cyclide, cyclide_graph):
+    _sample_views(cyclide, cyclide_graph)
+
+
+def _sample_views(surface, g):
     """200 random views: each in a region; away from the boundaries the region's image
     components and holes are those of a raster of the triangulated parametrization (no implicit
     equation, no ray), and an eighth of those views have their region's aspect (computed on the
     implicit equation, as test_graph's sampling does for 120 views)."""
     from aspect_dist.graph.aspects import aspects_at
 
-    if name == "cyclide":
-        surface, g = request.getfixturevalue("cyclide"), request.getfixturevalue("cyclide_graph")
-    else:
-        surface, g = request.getfixturevalue("rational_torus"), request.getfixturevalue("rational_graphs")[True]
     rng = np.random.default_rng(2027)
     views = rng.normal(size=(200, 3))
     views /= np.linalg.norm(views, axis=1, keepdims=True)
