@@ -103,7 +103,7 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
             out those the curve is known to stay strictly inside (saves their solves).
         critical: how the critical points are found: ``"exact"`` (or ``"solve"``) — every
             solution of the critical system (step 1); ``"sampled"`` — from ``samples + 1`` evenly spaced
-            slices and :data:`SEED_SLICES` slices in each other variable of the sweep
+            slices and :data:`~.tracer.SEED_SLICES` slices in each other variable of the sweep
             variable's group (:meth:`CurveTracer.sampled_critical_points`), without the
             critical system's start paths, missing only components narrower than
             ``1 / samples`` of the box in the sweep coordinate and ``1 / SEED_SLICES`` in each of
