@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from helpers import DATA, find_tool, free_port, stop
 
 
@@ -90,7 +91,6 @@ def graphs():
         return cache[name, opaque]
 
     return get
-
 
 
 def _shared_keys(item) -> list[str]:

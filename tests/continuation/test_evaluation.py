@@ -2,10 +2,11 @@ import pickle
 
 import numpy as np
 import sympy
-from helpers import random_dense_system
 
 from aspect_dist import CompiledSystem, PolynomialSystem
 from aspect_dist.continuation.evaluation import evaluate_numpy
+
+from helpers import random_dense_system
 
 
 def _points(rng, B, m):

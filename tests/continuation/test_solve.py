@@ -2,10 +2,11 @@ import json
 
 import numpy as np
 import pytest
-from helpers import phc_solutions, random_bilinear_system, random_dense_system
 
 import aspect_dist as ad
 from aspect_dist import InvalidInputError, ReturnCode, SystemFormatError
+
+from helpers import phc_solutions, random_bilinear_system, random_dense_system
 
 SEEDS = list(range(6))
 

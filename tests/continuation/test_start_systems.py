@@ -1,9 +1,10 @@
 import numpy as np
-from helpers import random_bilinear_system
 
 from aspect_dist import MultiHomogeneousStart, PolynomialSystem, TotalDegreeStart, straight_line
 from aspect_dist.continuation.start.bezout import bezout_number
 from aspect_dist.continuation.tracker import LineSegment, track
+
+from helpers import random_bilinear_system
 
 
 def test_total_degree_start_solutions_are_distinct_roots():

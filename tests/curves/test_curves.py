@@ -6,12 +6,13 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import tool
 
 import aspect_dist as ad
 from aspect_dist import InvalidInputError, SystemFormatError
 from aspect_dist.cli import main
 from aspect_dist.curves.trace import trace_curve
+
+from helpers import tool
 
 R, r = 2.0, 1.0
 TORUS = f"(x^2+y^2+z^2+{R * R - r * r})^2 - {4 * R * R}*(x^2+y^2)"

@@ -8,13 +8,14 @@ import sys
 import numpy as np
 import pytest
 import sympy
-from helpers import tool
 
 from aspect_dist.errors import InvalidInputError
 from aspect_dist.events.equations import divided_difference, event_curve, parabolic_equation
 from aspect_dist.events.tracing import _ImplicitGeometry, events_to_json, visual_events
 from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.surfaces.implicit import XYZ, ImplicitSurface
+
+from helpers import tool
 
 LOCAL = ["parabolic", "flecnodal"]
 

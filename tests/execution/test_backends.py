@@ -5,10 +5,11 @@ import subprocess
 import sys
 
 import pytest
-from helpers import random_dense_system, tool
 
 import aspect_dist as ad
 from aspect_dist.cli import main
+
+from helpers import random_dense_system, tool
 
 SYSTEMS = ["cyclic5", "katsura5", "dense"]
 

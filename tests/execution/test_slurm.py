@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from helpers import free_port, tool
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]

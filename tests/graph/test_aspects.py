@@ -2,11 +2,12 @@
 
 import numpy as np
 import pytest
-from raster import raster_topology
 
 from aspect_dist import InvalidInputError
 from aspect_dist.graph.aspects import aspect_at, aspects_at
 from aspect_dist.surfaces.examples import example_surface
+
+from raster import raster_topology
 
 
 def view_at(latitude_deg: float, longitude: float = 0.3) -> np.ndarray:

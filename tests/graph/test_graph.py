@@ -7,13 +7,14 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import tool
-from raster import raster_topology
 
 from aspect_dist import InvalidInputError
 from aspect_dist.graph.aspect_graph import AspectGraph, aspect_graph
 from aspect_dist.graph.aspects import aspects_at
 from aspect_dist.surfaces.examples import example_surface
+
+from helpers import tool
+from raster import raster_topology
 
 EXAMPLES = ["ellipsoid", "torus", "bean", "squash", "dimpled"]
 FAR = np.radians(2.0)      # views closer than this to an event curve are not compared
@@ -72,9 +73,9 @@ def test_torus_bands(graphs, opaque, expected):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in EXAMPLES if n != "torus"])
 def test_view_sampling(graphs, name):
-    """The regions' areas sum to 4π, and 120 random views: each located in a region; away from the event curves the aspect seen
-    from the view is its region's, and the image's components and holes are those counted on a
-    ray-cast raster.  (The torus's graph is sampled at 200 views through the rational torus,
+    """The regions' areas sum to 4π, and 120 random views: each located in a region; away from
+    the event curves the aspect seen from the view is its region's, and the image's components
+    and holes are those counted on a ray-cast raster.  (The torus's graph is sampled at 200 views through the rational torus,
     whose graph test_rational finds equal to it.)"""
     g = graphs(name)
     assert sum(r.area for r in g.regions) == pytest.approx(4 * np.pi, abs=1e-6)

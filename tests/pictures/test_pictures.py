@@ -8,7 +8,6 @@ import sys
 
 import matplotlib.image
 import numpy as np
-from raster import hole_pixels, raster_mask, raster_topology
 from scipy import ndimage
 
 from aspect_dist.pictures.figures import aspects_figure, camera_view, events_figure, regions_figure
@@ -17,6 +16,8 @@ from aspect_dist.pictures.view_maps import lambert, lambert_inverse, map_frame, 
 from aspect_dist.pictures.viewer import viewer_data, write_viewer
 from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.surfaces.implicit import ImplicitSurface
+
+from raster import hole_pixels, raster_mask, raster_topology
 
 
 def foreground(rgb: np.ndarray) -> np.ndarray:

@@ -7,7 +7,6 @@ import json
 import numpy as np
 import pytest
 import sympy
-from raster import ParametricRaster
 
 from aspect_dist.cli import main
 from aspect_dist.errors import InvalidInputError
@@ -16,6 +15,8 @@ from aspect_dist.graph.aspect_graph import aspect_graph
 from aspect_dist.surfaces.examples import RATIONAL_SURFACES, example_surface
 from aspect_dist.surfaces.implicit import SingularSurfaceError
 from aspect_dist.surfaces.rational import RationalSurface
+
+from raster import ParametricRaster
 
 FAR = np.radians(2.0)      # views closer than this to a boundary are not compared
 RASTERS = (160, 400, 720)  # pixels across the rasters, coarse to fine
