@@ -47,7 +47,6 @@ class TaskKind:
             depends on that item alone, never on the items run beside it.
         max_items: items per task at most (None: as the executor chunks).
         prepare: ``prepare(plan) -> plan`` ready to run (once per process and plan).
-        module: the module defining the kind (default: that of ``run``).
     """
 
     name: str
@@ -55,12 +54,14 @@ class TaskKind:
     run: Callable
     max_items: int | None = None
     prepare: Callable = lambda plan: plan      # noqa: E731
-    module: str = ""
 
     def __post_init__(self):
-        if not self.module:
-            object.__setattr__(self, "module", self.run.__module__)
         KINDS[self.name] = self
+
+    @property
+    def module(self) -> str:
+        """The module defining the kind: that of its ``run``."""
+        return self.run.__module__
 
 
 KINDS: dict[str, TaskKind] = {}       # the kinds defined so far, by name

@@ -41,7 +41,7 @@ def clusters(points: np.ndarray, tol) -> list[list[int]]:
     """Group rows of ``points (k, n)`` whose relative distance ``|a - b|_∞ / (1 + |a|_∞)`` is below
     ``tol`` (a number, or one per point: a pair uses the larger), transitively.  Each group is
     sorted; groups are ordered by their first member."""
-    from scipy.spatial import cKDTree  # imported here: it costs a third of a second at start-up
+    from scipy.spatial import cKDTree   # imported here: it costs a third of a second at start-up
 
     k = len(points)
     if k == 0:

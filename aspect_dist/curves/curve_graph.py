@@ -46,7 +46,7 @@ class CurveGraph:
             return 0
         i = [a.nodes[0] for a in self.arcs]
         j = [a.nodes[1] for a in self.arcs]
-        from scipy.sparse import coo_matrix  # here, not at import: a solve never needs it
+        from scipy.sparse import coo_matrix            # here, not at import: a solve never needs it
         from scipy.sparse.csgraph import connected_components
 
         adjacency = coo_matrix((np.ones(len(i)), (i, j)), shape=(len(self.nodes),) * 2)
