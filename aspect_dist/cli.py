@@ -250,11 +250,15 @@ def _solve(args) -> int:
     system = _load_system(args.file)
     started = time.perf_counter()
     max_paths = MAX_PATHS if args.max_paths is None else args.max_paths
-    # bad input is refused, and the roots counted, before any executor starts
-    system, plan = make_plan(system, seed=args.seed, start_system=args.start_system, variable_groups=groups,
-                             max_paths=max_paths)
-    return _on_executor(args, lambda ex: _report_solve(args, started, solve_plan(
-        system, plan, executor=ex, checkpoint=args.checkpoint, progress=True)))
+    system.require_square()          # a system that is not square is refused before any executor starts
+
+    def work(ex):                     # the roots are counted on the executor (its workers search the mixed cells)
+        counted, plan = make_plan(system, seed=args.seed, start_system=args.start_system, variable_groups=groups,
+                                  max_paths=max_paths, executor=ex)
+        return _report_solve(args, started, solve_plan(counted, plan, executor=ex, checkpoint=args.checkpoint,
+                                                       progress=True))
+
+    return _on_executor(args, work)
 
 
 def _report_solve(args, started: float, result) -> int:

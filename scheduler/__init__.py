@@ -1,5 +1,5 @@
-"""Scheduling on top of the execution backends: batches cut into tasks, retries, checkpoints,
-progress (:class:`ScheduledExecutor`).
+"""Scheduling on top of the execution backends: batches cut into tasks sized by their measured
+cost (:class:`Chunker`), retries, checkpoints, progress (:class:`ScheduledExecutor`).
 
 The functions below are the ``aspect_dist.executors`` entry points: ``aspect_dist.executor(name,
 workers=..., scheduler=...)`` finds them by backend name.
@@ -8,7 +8,8 @@ workers=..., scheduler=...)`` finds them by backend name.
 from workers import BACKENDS, make_backend
 
 from .checkpoint import Checkpoint, CheckpointError
-from .executor import ScheduledExecutor, partition
+from .chunking import Chunker
+from .executor import ScheduledExecutor
 
 
 def open_executor(backend: str, workers: int | None = None, scheduler: str | None = None) -> ScheduledExecutor:
@@ -32,4 +33,4 @@ def mpi_executor(workers=None, scheduler=None) -> ScheduledExecutor:
     return open_executor("mpi", workers, scheduler)
 
 
-__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "ScheduledExecutor", "open_executor", "partition"]
+__all__ = ["BACKENDS", "Checkpoint", "CheckpointError", "Chunker", "ScheduledExecutor", "open_executor"]

@@ -18,28 +18,12 @@ from aspect_dist.continuation.tasks import PlanMissing
 from aspect_dist.errors import SolveError
 
 from .checkpoint import Checkpoint
+from .chunking import Chunker
 
-MAX_CHUNK = 20000         # items per task at most (memory)
-MIN_CHUNK = 4             # items per task at least, where there are that many (batch efficiency)
-CHUNKS_PER_WORKER = 2     # tasks per worker: load balance against the tracker's tail at the end of each task
-CHECKPOINT_CHUNKS = 8     # tasks at least when a checkpoint is written: a kill loses at most this fraction
 MAX_ATTEMPTS = 3          # a task that fails this many times fails the run
 INLINE_PLAN_BYTES = 1 << 20   # plans up to this size travel with every task
 FIRST_WAVE = 2                # tasks per worker that carry a larger plan the workers have not seen
-
-
-def partition(indices: np.ndarray, n_workers: int, max_items: int | None = None,
-              checkpointed: bool = False) -> list[np.ndarray]:
-    """Split item indices into contiguous chunks: about ``CHUNKS_PER_WORKER`` per worker (at
-    least ``CHECKPOINT_CHUNKS`` when checkpointed), each within ``[MIN_CHUNK, MAX_CHUNK]`` items
-    where possible, and at most ``max_items``."""
-    n = len(indices)
-    if n == 0:
-        return []
-    largest = min(MAX_CHUNK, max_items or MAX_CHUNK)
-    wanted = max(n_workers * CHUNKS_PER_WORKER, CHECKPOINT_CHUNKS if checkpointed else 1)
-    count = max(1, min(wanted, n // MIN_CHUNK), -(-n // largest))
-    return [c for c in np.array_split(np.asarray(indices, dtype=np.int64), count) if c.size]
+IN_FLIGHT = 2                 # tasks per worker kept submitted: one running, one ready to start
 
 
 def _progress_bar(label: str | None, total: int, initial: int):
@@ -128,46 +112,66 @@ class ScheduledExecutor(Executor):
                 done[indices] = True
                 yield indices, columns
         resumed = int(done.sum())
-        chunks = partition(np.flatnonzero(~done), self.n_workers, batch.kind.max_items, store is not None)
-        batch.stats.update(resumed=resumed, tasks=len(chunks), seconds=0.0)
+        order = batch.order()
+        chunker = Chunker(order[~done[order]], self.n_workers, self.backend.task_seconds, batch.kind.min_items,
+                          batch.kind.max_items, store is not None)
+        batch.stats.update(resumed=resumed, tasks=0, seconds=0.0)
         with _progress_bar(batch.progress, batch.n_items, resumed) as bar:
-            for task_id, result in self._tasks(batch, chunks):
-                d = msgpack.unpackb(result)
+            for chunk, d in self._tasks(batch, chunker):
                 if store is not None:
-                    store.add(chunks[task_id], d["columns"])
-                batch.stats["seconds"] += float(d["seconds"])
+                    store.add(chunk, d["columns"])
+                seconds = float(d["seconds"])
+                chunker.record(len(chunk), seconds)
+                batch.stats["seconds"] += seconds
+                batch.stats["tasks"] += 1
                 with self._lock:
                     self.tasks += 1
-                    self.task_seconds += float(d["seconds"])
-                bar.update(len(chunks[task_id]))
-                yield chunks[task_id], unpack_columns(d["columns"])
+                    self.task_seconds += seconds
+                bar.update(len(chunk))
+                yield chunk, unpack_columns(d["columns"])
 
-    def _tasks(self, batch: Batch, chunks: list[np.ndarray]):
-        """``(task id, result bytes)`` for each chunk, retrying failures."""
-        payloads = {i: batch.task(c) for i, c in enumerate(chunks)}
+    def _tasks(self, batch: Batch, chunker: Chunker):
+        """``(chunk, unpacked result)`` for each chunk the chunker hands out, as it completes:
+        a new chunk is cut whenever fewer than :data:`IN_FLIGHT` per worker are submitted;
+        failures are retried."""
         with self._lock:
             first = batch.digest not in self._sent
             self._sent.add(batch.digest)
         # a small plan rides with every task (cheaper than a worker's round trip to ask for it);
         # a large one with the first wave of a new plan, and again to a worker that misses it
         inline = len(batch.plan_bytes) <= INLINE_PLAN_BYTES
-        pending = {i: (p, batch.plan_bytes if inline or (first and i < FIRST_WAVE * self.n_workers) else None)
-                   for i, p in payloads.items()}
-        failures = dict.fromkeys(payloads, 0)
-        while pending:
-            retry = {}
-            for task_id, outcome in self.backend.submit(pending):
+        chunks: dict[int, np.ndarray] = {}
+        failures: dict[int, int] = {}
+        retry: list[int] = []
+        stream = self.backend.stream()
+        try:
+            while True:
+                while len(chunks) - len(retry) < IN_FLIGHT * self.n_workers and (retry or chunker.remaining):
+                    if retry:
+                        task_id = retry.pop()
+                        plan = batch.plan_bytes
+                    else:
+                        task_id = chunker.chunks
+                        chunks[task_id] = chunker.next()
+                        failures[task_id] = 0
+                        plan = batch.plan_bytes if inline or (first and task_id < FIRST_WAVE * self.n_workers) else None
+                    stream.submit(task_id, batch.task(chunks[task_id]), plan)
+                if not chunks:
+                    return
+                task_id, outcome = stream.next()
                 if isinstance(outcome, PlanMissing):
-                    retry[task_id] = (payloads[task_id], batch.plan_bytes)
+                    retry.append(task_id)
                     with self._lock:
                         self.plans_resent += 1
                 elif isinstance(outcome, BaseException):
                     failures[task_id] += 1
+                    chunk = chunks[task_id]
                     if failures[task_id] >= MAX_ATTEMPTS:
-                        raise SolveError(f"task {task_id} ({batch.kind.name} items {chunks[task_id][0]}.."
-                                         f"{chunks[task_id][-1]}) failed {MAX_ATTEMPTS} times; last error: "
+                        raise SolveError(f"task {task_id} ({batch.kind.name} items {chunk[0]}..{chunk[-1]}) "
+                                         f"failed {MAX_ATTEMPTS} times; last error: "
                                          f"{outcome.__class__.__name__}: {outcome}")
-                    retry[task_id] = (payloads[task_id], batch.plan_bytes)
+                    retry.append(task_id)
                 else:
-                    yield task_id, outcome
-            pending = retry
+                    yield chunks.pop(task_id), msgpack.unpackb(outcome)
+        finally:
+            stream.close()

@@ -3,7 +3,32 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Iterator, Mapping
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, wait
+
+
+class TaskStream(ABC):
+    """The tasks of one batch, submitted one at a time while earlier ones run.
+
+    The scheduler submits a task when a worker is about to free up and sizes it by what the
+    tasks before it measured (:mod:`scheduler.chunking`), so a stream never holds more tasks
+    than the scheduler chose to keep in flight.
+    """
+
+    @abstractmethod
+    def submit(self, task_id: int, task: bytes, plan: bytes | None) -> None:
+        """Start running ``task`` (with ``plan``, the plan's bytes, or None where the workers
+        should hold it already)."""
+
+    @abstractmethod
+    def next(self) -> tuple[int, bytes | BaseException]:
+        """Block until a submitted task completes: ``(task id, result bytes)``, or ``(task id,
+        exception)`` for a task that raised or whose worker was lost; one task's failure never
+        stops the others.  A backend that cannot go on at all (its scheduler gone, no worker
+        left) raises :class:`~aspect_dist.errors.SolveError`."""
+
+    def close(self) -> None:
+        """Drop the tasks still running (the batch failed); nothing to do by default."""
 
 
 class Backend(ABC):
@@ -12,17 +37,17 @@ class Backend(ABC):
     A backend must provide:
 
     1. ``n_workers`` — how many tasks it runs at once.
-    2. :meth:`start` — acquire the workers (a pool, a cluster, the MPI ranks), once per run.  On
+    2. ``task_seconds`` — its own cost of one task (sending the task, running the task
+       function's envelope, receiving the result), as ``benchmarks/bench_overhead.py``
+       measures it; the scheduler keeps each task many times longer than this.
+    3. :meth:`start` — acquire the workers (a pool, a cluster, the MPI ranks), once per run.  On
        a backend whose processes all run the same program (MPI) it returns on the root only
        when the run is over elsewhere: the other processes serve tasks inside it, then return
        with ``is_root`` False.
-    3. :meth:`submit` — run tasks ``{task id: (payload, plan bytes or None)}`` and yield
-       ``(task id, result bytes)`` as each completes, or ``(task id, exception)`` for a task that
-       raised or whose worker was lost; one task's failure never stops the others.  A backend
-       that cannot go on at all (its scheduler gone, no worker left) raises
-       :class:`~aspect_dist.errors.SolveError`.
-    4. :meth:`close` — release what :meth:`start` acquired.
-    5. :meth:`share` — after :meth:`close`, hand the root's value to every process of the run
+    4. :meth:`stream` — a :class:`TaskStream` for the tasks of one batch; several batches may
+       stream at once (from several threads), sharing the workers.
+    5. :meth:`close` — release what :meth:`start` acquired.
+    6. :meth:`share` — after :meth:`close`, hand the root's value to every process of the run
        (the identity where only one process runs the program).
     """
 
@@ -30,13 +55,14 @@ class Backend(ABC):
     is_root = True
     rank = 0
     n_workers = 1
+    task_seconds = 0.0
     pools = 0           # pools, clusters or MPI executors started so far
 
     @abstractmethod
     def start(self) -> None: ...
 
     @abstractmethod
-    def submit(self, tasks: Mapping[int, tuple]) -> Iterator[tuple[int, bytes | BaseException]]: ...
+    def stream(self) -> TaskStream: ...
 
     def close(self) -> None:
         """Nothing to release by default."""
@@ -44,6 +70,39 @@ class Backend(ABC):
     def share(self, value):
         """The root's ``value``, on every process of the run."""
         return value
+
+
+class FutureStream(TaskStream):
+    """A :class:`TaskStream` on a ``concurrent.futures`` executor: ``submit(task, plan)``
+    returns a future of ``run_task(task, plan)``, or raises where the executor is broken (the
+    task is then reported failed, and the scheduler retries it)."""
+
+    def __init__(self, submit):
+        self._submit = submit
+        self._futures: dict = {}           # future -> task id
+        self._ready: deque = deque()       # (task id, outcome) known before any wait
+
+    def submit(self, task_id, task, plan):
+        try:
+            self._futures[self._submit(task, plan)] = task_id
+        except Exception as exc:           # a broken executor: reported, then retried
+            self._ready.append((task_id, exc))
+
+    def next(self):
+        if not self._ready:
+            done, _ = wait(self._futures, return_when=FIRST_COMPLETED)
+            for future in done:
+                task_id = self._futures.pop(future)
+                try:
+                    self._ready.append((task_id, future.result()))
+                except Exception as exc:    # reported to the scheduler, which retries the task
+                    self._ready.append((task_id, exc))
+        return self._ready.popleft()
+
+    def close(self):
+        for future in self._futures:
+            future.cancel()
+        self._futures.clear()
 
 
 def prepare_worker() -> None:
@@ -56,13 +115,3 @@ def prepare_worker() -> None:
 
     threadpool_limits(1)
     warm_up()
-
-
-def completed(futures: dict, as_completed) -> Iterator[tuple[int, bytes | BaseException]]:
-    """``(task id, result or exception)`` for each of ``futures`` (future → task id) as it
-    completes, ``as_completed`` being the executor's own iterator over finished futures."""
-    for future in as_completed(futures):
-        try:
-            yield futures[future], future.result()
-        except Exception as exc:      # reported to the scheduler, which retries the task
-            yield futures[future], exc

@@ -13,7 +13,7 @@ import time
 from aspect_dist.continuation.tasks import run_task, warm_up
 from aspect_dist.errors import InvalidInputError, SolveError
 
-from .base import Backend
+from .base import Backend, TaskStream
 
 CONNECT_TIMEOUT = "15s"
 WAIT_SECONDS = 0.002        # how often a wait for tasks looks for finished ones
@@ -32,6 +32,51 @@ def local_cluster(n_workers: int):
                             dashboard_address=None, silence_logs=logging.ERROR)
 
 
+class DaskStream(TaskStream):
+    """A batch's tasks as dask futures; a wait for them looks at the cluster's health every
+    :data:`POLL_SECONDS`."""
+
+    def __init__(self, backend: "DaskBackend"):
+        from distributed import as_completed
+
+        self._backend = backend
+        self._futures: dict = {}            # future -> task id
+        try:
+            self._finished = as_completed(loop=backend.client.loop)
+        except Exception as exc:
+            raise backend.lost(exc) from None
+        self._ready: list = []
+
+    def submit(self, task_id, task, plan):
+        try:
+            future = self._backend.client.submit(run_task, task, plan, pure=False)
+            self._finished.add(future)
+        except Exception as exc:
+            raise self._backend.lost(exc) from None
+        self._futures[future] = task_id
+
+    def next(self):
+        checked, workerless_since = time.monotonic(), None
+        while not self._ready:
+            if self._finished.has_ready():
+                self._ready.extend(self._finished.next_batch(block=False))
+                break
+            time.sleep(WAIT_SECONDS)
+            if time.monotonic() - checked > POLL_SECONDS:
+                workerless_since, checked = self._backend.check_health(workerless_since), time.monotonic()
+        future = self._ready.pop(0)
+        task_id = self._futures.pop(future)
+        try:
+            return task_id, future.result()
+        except Exception as exc:      # reported to the scheduler, which retries the task
+            return task_id, exc
+
+    def close(self):
+        for future in self._futures:
+            future.cancel()
+        self._futures.clear()
+
+
 class DaskBackend(Backend):
     """Tasks run on dask workers.
 
@@ -46,6 +91,7 @@ class DaskBackend(Backend):
     """
 
     name = "dask"
+    task_seconds = 3e-3
 
     def __init__(self, n_workers: int | None = None, address: str | None = None):
         self.address = address
@@ -56,7 +102,7 @@ class DaskBackend(Backend):
     def start(self) -> None:
         from distributed import Client
 
-        # a lost scheduler is reported once, as the SolveError of submit(), not logged as well
+        # a lost scheduler is reported once, as the SolveError of a stream, not logged as well
         logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
         self.pools += 1
         if self.address is None:
@@ -86,31 +132,17 @@ class DaskBackend(Backend):
     def _where(self) -> str:
         return f"the connection to {self.address}" if self.address else "the local cluster"
 
-    def submit(self, tasks):
-        from distributed import as_completed
+    def stream(self) -> "DaskStream":
+        return DaskStream(self)
 
-        client = self._client
-        try:
-            futures = {client.submit(run_task, task, plan, pure=False): task_id
-                       for task_id, (task, plan) in tasks.items()}
-            finished = as_completed(futures, loop=client.loop)
-        except Exception as exc:
-            raise SolveError(f"scheduler: lost {self._where()} ({exc.__class__.__name__})") from None
-        left, checked, workerless_since = len(futures), time.monotonic(), None
-        while left:
-            ready = finished.next_batch(block=False) if finished.has_ready() else []
-            for future in ready:
-                left -= 1
-                try:
-                    yield futures[future], future.result()
-                except Exception as exc:      # reported to the scheduler, which retries the task
-                    yield futures[future], exc
-            if not ready:
-                time.sleep(WAIT_SECONDS)
-                if time.monotonic() - checked > POLL_SECONDS:
-                    workerless_since, checked = self._check_health(workerless_since), time.monotonic()
+    @property
+    def client(self):
+        return self._client
 
-    def _check_health(self, workerless_since):
+    def lost(self, exc: BaseException) -> SolveError:
+        return SolveError(f"scheduler: lost {self._where()} ({exc.__class__.__name__})")
+
+    def check_health(self, workerless_since):
         """Raise when the scheduler is gone or has had no worker for too long."""
         client = self._client
         if client.status not in ("running", "connecting"):
@@ -118,7 +150,7 @@ class DaskBackend(Backend):
         try:
             n = len(client.scheduler_info()["workers"])
         except Exception as exc:
-            raise SolveError(f"scheduler: lost {self._where()} ({exc.__class__.__name__})") from None
+            raise self.lost(exc) from None
         if n:
             return None
         now = time.monotonic()

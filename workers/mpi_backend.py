@@ -8,16 +8,15 @@ time a rank needs it (:mod:`aspect_dist.continuation.tasks`).
 
 from __future__ import annotations
 
-from concurrent.futures import as_completed
-
 from aspect_dist.continuation.tasks import run_task
 from aspect_dist.errors import InvalidInputError
 
-from .base import Backend, completed, prepare_worker
+from .base import Backend, FutureStream, prepare_worker
 
 
 class MPIBackend(Backend):
     name = "mpi"
+    task_seconds = 1e-3
 
     def __init__(self, n_workers: int | None = None):
         self._requested = n_workers
@@ -45,9 +44,8 @@ class MPIBackend(Backend):
         self._executor = self._context.__enter__()    # worker ranks serve tasks inside, then return
         self.is_root = self._executor is not None
 
-    def submit(self, tasks):
-        futures = {self._executor.submit(run_task, task, plan): task_id for task_id, (task, plan) in tasks.items()}
-        return completed(futures, as_completed)
+    def stream(self) -> FutureStream:
+        return FutureStream(lambda task, plan: self._executor.submit(run_task, task, plan))
 
     def close(self) -> None:
         if self._context is not None:

@@ -4,12 +4,33 @@ from __future__ import annotations
 
 import multiprocessing
 import threading
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
 from aspect_dist.continuation.tasks import run_task
 
-from .base import Backend, completed, prepare_worker
+from .base import Backend, FutureStream, prepare_worker
+
+
+class ProcessStream(FutureStream):
+    """A batch's tasks on the pool; a task lost with its worker breaks the pool, which is
+    replaced at once so that the scheduler's retry runs on a fresh one."""
+
+    def __init__(self, backend: "ProcessBackend"):
+        super().__init__(lambda task, plan: backend.pool.submit(run_task, task, plan))
+        self._backend = backend
+        self._pool_of: dict[int, object] = {}      # task id -> the pool it was submitted to
+
+    def submit(self, task_id, task, plan):
+        self._pool_of[task_id] = self._backend.pool
+        super().submit(task_id, task, plan)
+
+    def next(self):
+        task_id, outcome = super().next()
+        pool = self._pool_of.pop(task_id)
+        if isinstance(outcome, BrokenProcessPool):
+            self._backend.replace(pool)
+        return task_id, outcome
 
 
 class ProcessBackend(Backend):
@@ -21,6 +42,7 @@ class ProcessBackend(Backend):
     """
 
     name = "processes"
+    task_seconds = 0.2e-3
 
     def __init__(self, n_workers: int):
         self.n_workers = n_workers
@@ -36,20 +58,18 @@ class ProcessBackend(Backend):
     def start(self) -> None:
         self._pool = self._fresh_pool()
 
-    def submit(self, tasks):
-        pool, futures, broken = self._pool, {}, False
-        for task_id, (task, plan) in tasks.items():
-            try:
-                futures[pool.submit(run_task, task, plan)] = task_id
-            except (BrokenProcessPool, RuntimeError) as exc:    # replaced meanwhile: retried on the new one
-                broken = True
-                yield task_id, exc
-        for task_id, outcome in completed(futures, as_completed):
-            broken = broken or isinstance(outcome, BrokenProcessPool)
-            yield task_id, outcome
+    def stream(self) -> ProcessStream:
+        return ProcessStream(self)
+
+    @property
+    def pool(self):
+        return self._pool
+
+    def replace(self, broken) -> None:
+        """Replace the pool ``broken`` by a fresh one, unless another stream already did."""
         with self._lock:
-            if broken and self._pool is pool:
-                pool.shutdown(wait=False, cancel_futures=True)
+            if self._pool is broken:
+                broken.shutdown(wait=False, cancel_futures=True)
                 self._pool = self._fresh_pool()
 
     def close(self) -> None:

@@ -2,9 +2,31 @@
 
 from __future__ import annotations
 
+from collections import deque
+
 from aspect_dist.continuation.tasks import run_task
 
-from .base import Backend
+from .base import Backend, TaskStream
+
+
+class SerialStream(TaskStream):
+    """Runs each task when its result is asked for, in the order submitted."""
+
+    def __init__(self):
+        self._queue: deque = deque()
+
+    def submit(self, task_id, task, plan):
+        self._queue.append((task_id, task, plan))
+
+    def next(self):
+        task_id, task, plan = self._queue.popleft()
+        try:
+            return task_id, run_task(task, plan)
+        except Exception as exc:      # reported to the scheduler
+            return task_id, exc
+
+    def close(self):
+        self._queue.clear()
 
 
 class SerialBackend(Backend):
@@ -15,9 +37,5 @@ class SerialBackend(Backend):
     def start(self) -> None:
         """Nothing to acquire."""
 
-    def submit(self, tasks):
-        for task_id, (task, plan) in tasks.items():
-            try:
-                yield task_id, run_task(task, plan)
-            except Exception as exc:      # reported to the scheduler
-                yield task_id, exc
+    def stream(self) -> SerialStream:
+        return SerialStream()

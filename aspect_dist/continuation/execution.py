@@ -46,6 +46,8 @@ class TaskKind:
         run: ``run(plan, items, options) -> result columns``, one row per item; a row's value
             depends on that item alone, never on the items run beside it.
         max_items: items per task at most (None: as the executor chunks).
+        min_items: items per task at least, where the batch has that many: below it the
+            task's own vectorized work runs part-empty (None: as the executor chunks).
         prepare: ``prepare(plan) -> plan`` ready to run (once per process and plan).
     """
 
@@ -53,6 +55,7 @@ class TaskKind:
     plan_type: type
     run: Callable
     max_items: int | None = None
+    min_items: int | None = None
     prepare: Callable = lambda plan: plan      # noqa: E731
 
     def __post_init__(self):
@@ -78,6 +81,8 @@ class Batch:
         options: plain data every task of the batch receives.
         checkpoint: a file recording finished items (a rerun resumes from it), or None.
         progress: a label for a progress bar over the items (on a terminal), or None.
+        costs: a prediction of each item's cost (any positive scale), or None: an executor
+            runs the items predicted to be longest first, so that the last tasks are short.
         stats: what the executor reports of the run: ``resumed`` (items read back from the
             checkpoint), ``seconds`` (spent in the tasks), ``tasks``.
     """
@@ -88,6 +93,7 @@ class Batch:
     options: dict = field(default_factory=dict)
     checkpoint: object = None
     progress: str | None = None
+    costs: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -99,6 +105,13 @@ class Batch:
         self.plan_bytes = msgpack.packb({"kind": self.kind.name, "module": self.kind.module,
                                          "plan": self.plan.to_dict()})
         self.digest = hashlib.sha256(self.plan_bytes).hexdigest()   # names the plan everywhere
+
+    def order(self) -> np.ndarray:
+        """The item indices in the order they should run: by decreasing predicted cost, ties
+        (and every item, without a prediction) in index order."""
+        if self.costs is None:
+            return np.arange(self.n_items)
+        return np.argsort(-np.asarray(self.costs, dtype=np.float64), kind="stable")
 
     def task(self, indices: np.ndarray) -> bytes:
         """The payload of a task running the items ``indices``."""

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .endgame import EndgameOptions, EndStatus, endgame
-from .evaluation import CompiledSystem
+from .evaluation import LANES, CompiledSystem
 from .execution import Batch, TaskKind, run_on
 from .homotopy import parameter_homotopy, straight_line
 from .path_result import PathResult, ReturnCode, path_columns, path_results
@@ -226,14 +226,15 @@ def track_items(plan: SolvePlan, items: dict, options: dict) -> dict:
     return path_columns(results, plan.n_variables)
 
 
-TRACK = TaskKind("track", SolvePlan, track_items)
+TRACK = TaskKind("track", SolvePlan, track_items, min_items=LANES)   # fewer paths leave lanes empty
 
 
 def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_groups=None,
               parameters=None, start_solutions=None, start_parameters=None, target_parameters=None,
               tracker_options: TrackerOptions | None = None, endgame_options: EndgameOptions | None = None,
-              max_paths: int = MAX_PATHS) -> tuple[PolynomialSystem, SolvePlan]:
-    """Validate the arguments of :func:`solve` and build its plan (see there)."""
+              max_paths: int = MAX_PATHS, executor=None) -> tuple[PolynomialSystem, SolvePlan]:
+    """Validate the arguments of :func:`solve` and build its plan (see there); the mixed cells
+    of a polyhedral count are searched on ``executor`` where given."""
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
         raise InvalidInputError(f"seed: expected a non-negative integer, got {seed!r}")
     if not isinstance(max_paths, (int, np.integer)) or isinstance(max_paths, bool) or max_paths < 1:
@@ -261,7 +262,7 @@ def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_gro
             compiled = compiled.substitute(range(n, compiled.n_columns), values)
         if start_system not in START_SYSTEMS:
             raise InvalidInputError(f"start_system: expected one of {', '.join(START_SYSTEMS)}, got {start_system!r}")
-        plan = _start_plan(system, compiled, start_system, variable_groups, int(seed))
+        plan = _start_plan(system, compiled, start_system, variable_groups, int(seed), executor)
         start_system = plan.start_system
         count = plan.path_count()
         if count > max_paths:
@@ -276,7 +277,7 @@ def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_gro
 
 
 def _start_plan(system: PolynomialSystem, compiled: CompiledSystem, start_system: str, variable_groups,
-                seed: int) -> SolvePlan:
+                seed: int, executor=None) -> SolvePlan:
     """The plan of a solve from scratch; ``auto`` and ``polyhedral`` count the roots first
     (:func:`.root_counts.root_counts`), ``multihomogeneous`` without groups takes the best
     partition found."""
@@ -289,9 +290,9 @@ def _start_plan(system: PolynomialSystem, compiled: CompiledSystem, start_system
     if start_system == "multihomogeneous":
         counts = root_counts(compiled, rng, polyhedral=False)
     elif start_system == "polyhedral":
-        counts = root_counts(compiled, rng)
+        counts = root_counts(compiled, rng, executor=executor)
     else:
-        counts = root_counts(compiled, rng, bounded=True)
+        counts = root_counts(compiled, rng, bounded=True, executor=executor)
     if variable_groups is not None:
         given = _groups(system, variable_groups)
         count = partition_count(compiled, given)
@@ -380,11 +381,13 @@ def solve(system, *, executor=None, backend: str = "serial", workers: int | None
             start system with more than ``max_paths`` paths).
         SolveError: a task kept failing; what was checkpointed stays in the checkpoint.
     """
+    # the roots are counted on the executor given (its workers search the mixed cells)
+    counting = executor if getattr(executor, "is_root", False) and hasattr(executor, "gather") else None
     system, plan = make_plan(system, seed=seed, start_system=start_system, variable_groups=variable_groups,
                              parameters=parameters, start_solutions=start_solutions,
                              start_parameters=start_parameters, target_parameters=target_parameters,
                              tracker_options=tracker_options, endgame_options=endgame_options,
-                             max_paths=max_paths)
+                             max_paths=max_paths, executor=counting)
     return solve_plan(system, plan, executor=executor, backend=backend, workers=workers, scheduler=scheduler,
                       checkpoint=checkpoint, progress=progress)
 

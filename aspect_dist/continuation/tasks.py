@@ -76,8 +76,12 @@ def run_task(task: bytes, plan_bytes: bytes | None = None) -> bytes:
     return msgpack.packb({"columns": pack_columns(columns), "seconds": time.perf_counter() - started})
 
 
+WARM_UP = ["x^2 + y - 2", "x - y^2"]      # a polyhedral solve: the mixed-cell search and the tracker
+
+
 def warm_up() -> None:
     """Load the compiled kernels in this process (a fresh worker would otherwise pay for it,
-    about half a second, inside its first task): one path of ``x^2 - 1`` tracked here."""
-    _, plan = make_plan(["x^2 - 1"])
+    about half a second, inside its first task): the mixed cells of a small system searched,
+    and one of its paths tracked, here."""
+    _, plan = make_plan(WARM_UP, start_system="polyhedral")
     track_paths(plan, [0])

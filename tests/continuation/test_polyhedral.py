@@ -8,7 +8,8 @@ import pytest
 
 import aspect_dist as ad
 from aspect_dist.continuation.start.binomial import BinomialSystem
-from aspect_dist.continuation.start.mixed_cells import feasible, mixed_cells, random_liftings, stable_cells, supports_of
+from aspect_dist.continuation.start.mixed_cells import (BudgetExceeded, feasible, mixed_cells, random_liftings,
+                                                       stable_cells, supports_of)
 from aspect_dist.continuation.start.polyhedral import nonzero_at_roots
 from aspect_dist.continuation.start.root_counts import best_partition, choose, root_counts
 
@@ -86,6 +87,35 @@ def test_cells_volumes_sum_to_the_mixed_volume_and_their_normals_are_lower():
         for S, w, (a, b) in zip(supports, lifting, cell.edges):
             values = S @ cell.normal + w
             assert abs(values[a] - values[b]) < 1e-9 and values.min() >= values[a] - 1e-9
+
+
+def _threshold(supports, lifting):
+    """The least budget the serial search fits in (bisection on the budget)."""
+    low, high = 0, 1 << 40
+    while high - low > 1:
+        middle = (low + high) // 2
+        try:
+            mixed_cells(supports, lifting, budget=middle)
+            high = middle
+        except BudgetExceeded:
+            low = middle
+    return high
+
+
+def test_a_search_split_into_tasks_finds_the_same_cells_with_the_same_work():
+    supports = supports_of(ad.example_system("cyclic6"))
+    lifting = random_liftings(supports, np.random.default_rng(3))
+    serial = mixed_cells(supports, lifting)
+    budget = _threshold(supports, lifting)
+    with ad.executor("processes", workers=3) as ex:
+        split = mixed_cells(supports, lifting, executor=ex)
+        assert ex.batches == 1 and ex.tasks > 3                # the subtrees ran as tasks
+        assert [c.edges for c in split] == [c.edges for c in serial]
+        assert [c.volume for c in split] == [c.volume for c in serial] and sum(c.volume for c in split) == 156
+        assert all(np.array_equal(a.normal, b.normal) for a, b in zip(split, serial))
+        assert len(mixed_cells(supports, lifting, budget=budget, executor=ex)) == len(serial)
+        with pytest.raises(BudgetExceeded):            # the work is counted the same, however it is cut
+            mixed_cells(supports, lifting, budget=budget - 1, executor=ex)
 
 
 def test_zero_coordinates_are_ruled_out_only_where_an_equation_forces_it():

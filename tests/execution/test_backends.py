@@ -1,6 +1,7 @@
-"""The same solve on every backend gives the same JSON, byte for byte."""
+"""The same solve on every backend, and on any number of workers, gives the same JSON, byte for byte."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -33,8 +34,8 @@ def _solve_in_process(capsys, path, out, *options):
     return out.read_text()
 
 
-def _solve_under_mpiexec(path, out):
-    cmd = [tool("mpiexec"), "-n", "3", sys.executable, "-m", "aspect_dist", "solve", str(path),
+def _solve_under_mpiexec(path, out, workers):
+    cmd = [tool("mpiexec"), "-n", str(workers + 1), sys.executable, "-m", "aspect_dist", "solve", str(path),
            "--backend", "mpi", "--json", str(out)]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
@@ -42,15 +43,15 @@ def _solve_under_mpiexec(path, out):
     return out.read_text()
 
 
-@pytest.fixture(params=["serial", "processes", pytest.param("dask", marks=pytest.mark.dask),
-                        pytest.param("mpi", marks=pytest.mark.mpi)])
-def backend_solve(request, capsys):
-    """``solve(path, out) -> JSON text`` on one backend, with 2 workers where it has workers."""
-    name = request.param
-    if name == "mpi":
-        return name, _solve_under_mpiexec
-    options = ["--backend", name] + ([] if name == "serial" else ["--workers", "2"])
-    return name, lambda path, out: _solve_in_process(capsys, path, out, *options)
+# every backend on 2 workers for every system; on 1 and 3 workers for the first system
+RUNS = [(b, w, s) for b in ("serial", "processes", "dask", "mpi") for w in ((1,) if b == "serial" else (1, 2, 3))
+        for s in (SYSTEMS if w == 2 or b == "serial" else SYSTEMS[:1])]
+MARKS = {"dask": pytest.mark.dask, "mpi": pytest.mark.mpi}
+
+
+def _run_id(run):
+    backend, workers, system = run
+    return f"{backend}-{workers}-{system}"
 
 
 @pytest.fixture(scope="module")
@@ -65,13 +66,33 @@ def serial_reference(system_files, tmp_path_factory):
     return docs
 
 
-@pytest.mark.parametrize("system", SYSTEMS)
-def test_identical_json_on_every_backend(backend_solve, system, system_files, serial_reference, tmp_path):
-    name, solve = backend_solve
-    text = solve(system_files[system], tmp_path / f"{system}-{name}.json")
+@pytest.mark.parametrize("run", [pytest.param(r, marks=[MARKS[r[0]]] if r[0] in MARKS else [], id=_run_id(r))
+                                 for r in RUNS])
+def test_identical_json_on_every_backend_and_worker_count(run, system_files, serial_reference, tmp_path, capsys):
+    backend, workers, system = run
+    out = tmp_path / f"{_run_id(run)}.json"
+    if backend == "mpi":
+        text = _solve_under_mpiexec(system_files[system], out, workers)
+    else:
+        options = ["--backend", backend] + ([] if backend == "serial" else ["--workers", str(workers)])
+        text = _solve_in_process(capsys, system_files[system], out, *options)
     assert text == serial_reference[system]
     summary = json.loads(text)["summary"]
     assert summary["failed"] == 0 and summary["nonsingular"] == {"cyclic5": 70, "katsura5": 32, "dense": 27}[system]
+
+
+@pytest.mark.dask
+def test_identical_json_on_a_dask_cluster_of_more_workers_than_cores():
+    """Twice as many single-threaded workers as the machine has cores: the tasks, and the
+    mixed-cell search, are cut for all of them, and the result is the serial one."""
+    workers = 2 * (os.cpu_count() or 1)
+    expected = ad.solve(ad.example_system("cyclic6")).to_json()
+    with ad.executor("dask", workers=workers) as ex:
+        assert ex.n_workers == workers
+        result = ad.solve(ad.example_system("cyclic6"), executor=ex)
+        assert ex.batches == 2 and ex.tasks > 2 * workers       # the mixed cells' subtrees, then the paths
+    assert result.stats["workers"] == workers
+    assert result.to_json() == expected
 
 
 def test_library_call_reports_the_run(capsys):

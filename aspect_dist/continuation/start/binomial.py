@@ -78,9 +78,18 @@ class BinomialSystem:
         for i in range(n - 1, -1, -1):
             digits[:, i] = rest % self.radix[i]
             rest //= self.radix[i]
-        L = np.array(self.L, dtype=np.float64)
         log_z = np.empty((len(k), n), dtype=np.complex128)
         for i in range(n):
-            known = log_z[:, :i] @ L[i, :i] if i else 0.0
-            log_z[:, i] = (self.log_r[i] - known + 2j * np.pi * digits[:, i]) / L[i, i]
-        return np.exp(log_z @ np.array(self.W, dtype=np.float64).T)
+            log_z[:, i] = (self.log_r[i] - _combination(log_z, self.L[i][:i]) + 2j * np.pi * digits[:, i]) / self.L[i][i]
+        return np.exp(np.stack([_combination(log_z, row) for row in self.W], axis=1))
+
+
+def _combination(columns: np.ndarray, weights) -> np.ndarray:
+    """``Σ_j weights[j] columns[:, j]``, summed in order, row by row: unlike a matrix product
+    (whose BLAS kernel blocks by the number of rows), a row's value never depends on the other
+    rows, so that a path's start point does not depend on the paths it is computed beside."""
+    total = np.zeros(len(columns), dtype=np.complex128)
+    for j, w in enumerate(weights):
+        if w:
+            total = total + float(w) * columns[:, j]
+    return total

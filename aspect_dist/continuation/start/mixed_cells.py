@@ -35,7 +35,9 @@ import numba
 import numpy as np
 
 from ...errors import InvalidInputError
+from ..execution import Batch, TaskKind
 from ..phc import as_system
+from ..plain import pack_array, unpack_array
 
 EPS = 1e-9          # pivot and feasibility tolerance of the simplex (the data are O(1))
 
@@ -193,18 +195,13 @@ def _closing(chosen, EQ, EQB, INQ, INQB, INQN):
 
 
 @numba.njit(cache=True, nogil=True)
-def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
-    """Depth-first search over the supports (support ``d`` owns the edges
-    ``level_start[d]:level_start[d + 1]``); returns the cells as rows of edge indices, in the
-    supports' order, and the work done (:func:`work_of`).  Each node takes next the support
-    with the fewest edges still compatible with every chosen edge (and is dropped where some
-    support has none).  The search stops once its work exceeds ``budget`` (then the work
-    returned exceeds it and the cells are incomplete)."""
+def _pairs(level_start, EQ, EQB, INQ, INQB, INQN, budget):
+    """The table of pairs of edges of two supports that are lower for one common normal, and
+    the work it took (:func:`work_of`); it stops once the work exceeds ``budget``."""
     n = level_start.size - 1
     E = EQ.shape[0]
     pair = np.empty(2, np.int64)
     compatible = np.zeros((E, E), np.bool_)
-    out = np.empty((64, n), np.int64)
     work = 0
     for d in range(n):
         for e in range(level_start[d], level_start[d + 1]):
@@ -214,18 +211,50 @@ def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
                     compatible[e, f] = compatible[f, e] = True
                 work += lp_work(2 + INQN[e] + INQN[f], n)
                 if work > budget:
-                    return out[:0], work
+                    return compatible, work
+    return compatible, work
+
+
+@numba.njit(cache=True, nogil=True)
+def _search(level_start, EQ, EQB, INQ, INQB, INQN, compatible, node_support, node_chosen, node_allowed,
+            depth0, emit_depth, budget):
+    """Depth-first search over the supports (support ``d`` owns the edges
+    ``level_start[d]:level_start[d + 1]``) below one node of the search tree.
+
+    A node at depth ``k`` has chosen the edges ``node_chosen[:k]`` of the supports
+    ``node_support[:k]``, takes next the support ``node_support[k]`` and allows the edges
+    ``node_allowed``.  Each node takes next the support with the fewest edges still compatible
+    with every chosen edge (and is dropped where some support has none).  Nodes of depth
+    ``emit_depth`` are returned rather than searched (how a search is split into tasks).
+
+    Returns ``(cells, supports, chosen, allowed, work)``: the cells as rows of edge indices in
+    the supports' order, the emitted nodes, and the work done (:func:`work_of`; counted where a
+    node's allowed edges are computed, so that a search split at any depth does the same work
+    in all).  The search stops once its work exceeds ``budget`` (then the cells are incomplete).
+    """
+    n = level_start.size - 1
+    E = EQ.shape[0]
+    out = np.empty((64, n), np.int64)
+    nodes_support = np.empty((16, n), np.int64)
+    nodes_chosen = np.empty((16, n), np.int64)
+    nodes_allowed = np.empty((16, E), np.bool_)
+    count = 0
+    emitted = 0
+    work = 0
     allowed = np.ones((n + 1, E), np.bool_)
     taken = np.zeros(n, np.bool_)
     support = np.empty(n, np.int64)          # the support decided at each depth
     chosen = np.empty(n, np.int64)
     pos = np.zeros(n, np.int64)
-    count = 0
-    depth = 0
-    support[0] = _fewest(level_start, allowed[0], taken)
-    taken[support[0]] = True
-    pos[0] = level_start[support[0]]
-    while depth >= 0 and work <= budget:
+    for q in range(depth0 + 1):
+        support[q] = node_support[q]
+        taken[support[q]] = True
+    for q in range(depth0):
+        chosen[q] = node_chosen[q]
+    allowed[depth0] = node_allowed
+    depth = depth0
+    pos[depth0] = level_start[support[depth0]]
+    while depth >= depth0 and work <= budget:
         d = support[depth]
         e = pos[depth]
         if e >= level_start[d + 1]:
@@ -267,11 +296,27 @@ def _search(level_start, EQ, EQB, INQ, INQB, INQN, budget):
         following = _fewest(level_start, allowed[depth + 1], taken)
         if following < 0:
             continue
+        if depth + 1 == emit_depth:
+            if emitted == nodes_support.shape[0]:
+                grown_s = np.empty((2 * emitted, n), np.int64)
+                grown_c = np.empty((2 * emitted, n), np.int64)
+                grown_a = np.empty((2 * emitted, E), np.bool_)
+                grown_s[:emitted], grown_c[:emitted], grown_a[:emitted] = (
+                    nodes_support[:emitted], nodes_chosen[:emitted], nodes_allowed[:emitted])
+                nodes_support, nodes_chosen, nodes_allowed = grown_s, grown_c, grown_a
+            nodes_support[emitted, :depth + 1] = support[:depth + 1]
+            nodes_support[emitted, depth + 1:] = -1
+            nodes_support[emitted, depth + 1] = following
+            nodes_chosen[emitted, :depth + 1] = chosen[:depth + 1]
+            nodes_chosen[emitted, depth + 1:] = -1
+            nodes_allowed[emitted] = allowed[depth + 1]
+            emitted += 1
+            continue
         depth += 1
         support[depth] = following
         taken[following] = True
         pos[depth] = level_start[following]
-    return out[:count], work
+    return out[:count], nodes_support[:emitted], nodes_chosen[:emitted], nodes_allowed[:emitted], work
 
 
 @numba.njit(cache=True, nogil=True)
@@ -312,9 +357,12 @@ class BudgetExceeded(Exception):
 
 
 def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
-                budget: int | None = None) -> list[MixedCell]:
+                budget: int | None = None, executor=None) -> list[MixedCell]:
     """The mixed cells of the fine mixed subdivision that the liftings induce (generic liftings:
     random reals).  ``supports[i]`` is an ``(m_i, n)`` integer array of exponents.
+
+    On an ``executor`` of several workers the search tree is cut into subtrees searched as
+    tasks (:data:`CELLS`); the cells, and the work counted, are the same however it is cut.
 
     Raises:
         BudgetExceeded: the search needed more than ``budget`` units of work (:func:`work_of`).
@@ -339,11 +387,16 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     order = sorted(range(len(S)), key=lambda i: len(lower[i]))
     edges = [e for i in order for e in lower[i]]
     level_start = np.cumsum([0] + [len(lower[i]) for i in order]).astype(np.int64)
-    arrays = _edge_arrays(S, w, edges)
-    cells = []
-    rows, spent = _search(level_start, *arrays, limit - work)
-    if spent > limit - work:
+    plan = CellSearch(level_start, *_edge_arrays(S, w, edges))
+    compatible, spent = _pairs(level_start, *plan.arrays, limit - work)
+    plan.compatible = compatible
+    work += spent
+    if work > limit:
         raise BudgetExceeded(f"the mixed-cell search needs more than {limit} units of work")
+    rows, spent = search_tree(plan, limit - work, executor, spent > SPLIT_WORK)
+    if work + spent > limit:
+        raise BudgetExceeded(f"the mixed-cell search needs more than {limit} units of work")
+    cells = []
     for row in rows:
         picked = sorted(edges[k] for k in row)
         V = np.array([S[i][a] - S[i][b] for i, a, b in picked]).astype(np.int64)
@@ -351,6 +404,80 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
         cells.append(MixedCell(tuple((a, b) for _, a, b in picked), alpha, abs(integer_determinant(V))))
     cells.sort(key=lambda c: c.edges)
     return cells
+
+
+SPLIT_WORK = 1_000_000        # a search whose table of pairs took less runs in one piece
+NODES_PER_WORKER = 8          # subtrees per worker when a search is split
+
+
+class CellSearch:
+    """The search's data — the edges' constraints and the table of compatible pairs — as a
+    plan that tasks of kind :data:`CELLS` rebuild."""
+
+    def __init__(self, level_start, EQ, EQB, INQ, INQB, INQN, compatible=None):
+        self.level_start = level_start
+        self.arrays = (EQ, EQB, INQ, INQB, INQN)
+        self.compatible = compatible
+
+    def search(self, support, chosen, allowed, depth: int, emit_depth: int, budget: int):
+        """:func:`_search` below one node."""
+        return _search(self.level_start, *self.arrays, self.compatible, support, chosen, allowed, depth,
+                       emit_depth, budget)
+
+    def root(self):
+        """The root node: ``(support, chosen, allowed)`` at depth 0."""
+        n, E = self.level_start.size - 1, self.arrays[0].shape[0]
+        allowed = np.ones(E, np.bool_)
+        support = np.full(n, -1, np.int64)
+        support[0] = _fewest(self.level_start, allowed, np.zeros(n, np.bool_))
+        return support, np.full(n, -1, np.int64), allowed
+
+    def to_dict(self) -> dict:
+        return {"level_start": pack_array(self.level_start), "arrays": [pack_array(a) for a in self.arrays],
+                "compatible": pack_array(self.compatible)}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CellSearch":
+        return cls(unpack_array(d["level_start"]), *map(unpack_array, d["arrays"]), unpack_array(d["compatible"]))
+
+
+def search_items(plan: CellSearch, items: dict, options: dict) -> dict:
+    """The task of kind ``"cells"``: the subtrees below the nodes ``items`` (their supports,
+    chosen edges and allowed edges, at depth ``options["depth"]``): each one's cells and work."""
+    cells, work = [], []
+    for support, chosen, allowed in zip(items["support"], items["chosen"], items["allowed"]):
+        rows, _, _, _, spent = plan.search(support, chosen, allowed, options["depth"], -1, options["budget"])
+        cells.append(rows.tolist())
+        work.append(spent)
+    return {"cells": cells, "work": np.array(work, dtype=np.int64)}
+
+
+CELLS = TaskKind("cells", CellSearch, search_items, min_items=1)     # a subtree may be most of the search
+
+
+def search_tree(plan: CellSearch, budget: int, executor=None, split: bool = True):
+    """The cells of the whole search tree and the work of the search.  On an executor of
+    several workers (and where ``split``) the tree is cut at the first depth with
+    :data:`NODES_PER_WORKER` nodes per worker, and the subtrees run as one batch of tasks."""
+    support, chosen, allowed = plan.root()
+    workers = 1 if executor is None else executor.n_workers
+    if workers == 1 or not split:
+        rows, _, _, _, work = plan.search(support, chosen, allowed, 0, -1, budget)
+        return rows, work
+    nodes, depth, work = (support[None], chosen[None], allowed[None]), 0, 0
+    n = plan.level_start.size - 1
+    while len(nodes[0]) < NODES_PER_WORKER * workers and depth < n - 1 and work <= budget:
+        parts = [plan.search(s, c, a, depth, depth + 1, budget - work) for s, c, a in zip(*nodes)]
+        work += sum(p[4] for p in parts)
+        nodes = tuple(np.concatenate([p[k] for p in parts]) for k in (1, 2, 3))
+        depth += 1
+    if work > budget or not len(nodes[0]):
+        return np.zeros((0, n), np.int64), work
+    batch = Batch(CELLS, plan, {"support": nodes[0], "chosen": nodes[1], "allowed": nodes[2]},
+                  {"depth": depth, "budget": int(budget - work)})
+    found = executor.gather(batch)
+    rows = [np.asarray(r, dtype=np.int64).reshape(-1, n) for r in found["cells"]]
+    return np.concatenate(rows), work + int(found["work"].sum())
 
 
 def _pair_work_bound(sizes, n) -> int:
@@ -394,15 +521,15 @@ def _check_supports(supports):
             raise InvalidInputError(f"system: equation {i + 1} has no terms or the system is not square")
 
 
-def torus_cells(supports, rng, budget: int | None = None) -> tuple[list[np.ndarray], list[MixedCell]]:
+def torus_cells(supports, rng, budget: int | None = None, executor=None) -> tuple[list[np.ndarray], list[MixedCell]]:
     """A random lifting of the supports and its mixed cells (their volumes sum to the mixed
     volume)."""
     _check_supports(supports)
     lifting = random_liftings(supports, rng)
-    return lifting, mixed_cells(supports, lifting, budget)
+    return lifting, mixed_cells(supports, lifting, budget, executor)
 
 
-def stable_cells(supports, rng, budget: int | None = None):
+def stable_cells(supports, rng, budget: int | None = None, executor=None):
     """The supports with the origin added, the lifting ``M·ω0 + ω``, its mixed cells and the
     stable mixed volume of Huber–Sturmfels (see the module's text): ``(supports, lifting,
     cells, stable_mixed_volume)``.  The cells' volumes sum to the mixed volume of the
@@ -417,7 +544,7 @@ def stable_cells(supports, rng, budget: int | None = None):
     M = 8.0
     for _ in range(40):
         lifting = [M * c + f for c, f in zip(coarse, fine)]
-        cells = mixed_cells(augmented, lifting, budget)
+        cells = mixed_cells(augmented, lifting, budget, executor)
         stable, refines = 0, True
         for cell in cells:
             alpha = _coarse_normal(augmented, coarse, cell)

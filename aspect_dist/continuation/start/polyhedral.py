@@ -53,10 +53,11 @@ def nonzero_at_roots(system: CompiledSystem) -> np.ndarray:
     return out
 
 
-def polyhedral_data(system: CompiledSystem, rng: np.random.Generator, budget: int | None = None) -> dict:
+def polyhedral_data(system: CompiledSystem, rng: np.random.Generator, budget: int | None = None,
+                    executor=None) -> dict:
     """The polyhedral start of ``system``, as plain data for a :class:`SolvePlan`: supports,
-    generic coefficients, lifting and mixed cells, and the counts
-    (``mixed_volume`` or ``stable_mixed_volume``, and ``paths``).
+    generic coefficients, lifting and mixed cells (searched on ``executor`` where given), and
+    the counts (``mixed_volume`` or ``stable_mixed_volume``, and ``paths``).
 
     Raises:
         BudgetExceeded: the mixed cells needed more than ``budget`` units of work.
@@ -64,10 +65,10 @@ def polyhedral_data(system: CompiledSystem, rng: np.random.Generator, budget: in
     supports = supports_of(system)
     torus = bool(nonzero_at_roots(system).all())
     if torus:
-        lifting, cells = torus_cells(supports, rng, budget)
+        lifting, cells = torus_cells(supports, rng, budget, executor)
         counts = {"mixed_volume": sum(c.volume for c in cells)}
     else:
-        supports, lifting, cells, stable = stable_cells(supports, rng, budget)
+        supports, lifting, cells, stable = stable_cells(supports, rng, budget, executor)
         counts = {"stable_mixed_volume": stable}
     counts["paths"] = sum(c.volume for c in cells)
     coefficients = [np.exp(2j * np.pi * rng.random(len(s))) for s in supports]

@@ -82,7 +82,7 @@ def best_partition(system: CompiledSystem) -> tuple[int, list[list[int]]]:
 
 
 def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral: bool = True,
-                bounded: bool = False) -> dict:
+                bounded: bool = False, executor=None) -> dict:
     """The counts, the best partition and (where computed) the polyhedral start's data.
 
     Returns ``{"total_degree", "multihomogeneous", "groups", "mixed_volume",
@@ -91,7 +91,8 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
     :data:`WORK_PER_PATH` units of work per path of the best Bézout start (at least
     :data:`MIN_WORK`), so that counting never costs what tracking those paths would; a count
     whose search runs out is left out.  The budget counts work, not time: the choice of start
-    does not depend on the machine or its load.
+    does not depend on the machine or its load.  The mixed cells are searched on ``executor``
+    where given (:func:`.mixed_cells.mixed_cells`).
     """
     total = int(np.prod(system.degrees(), dtype=object))
     mh, groups = best_partition(system)
@@ -102,11 +103,11 @@ def root_counts(system: CompiledSystem, rng: np.random.Generator, *, polyhedral:
     budget = max(MIN_WORK, WORK_PER_PATH * min(total, mh)) if bounded else None
     started = time.perf_counter()
     try:
-        data = polyhedral_data(system, rng, budget)
+        data = polyhedral_data(system, rng, budget, executor)
         out.update({k: v for k, v in data["counts"].items() if k != "paths"})
         out["polyhedral"], out["polyhedral_paths"] = data, data["counts"]["paths"]
         if not data["torus"]:
-            out["mixed_volume"] = sum(c.volume for c in torus_cells(supports_of(system), rng, budget)[1])
+            out["mixed_volume"] = sum(c.volume for c in torus_cells(supports_of(system), rng, budget, executor)[1])
     except BudgetExceeded:
         pass
     out["mixed_cell_seconds"] = time.perf_counter() - started
