@@ -11,7 +11,11 @@ Each backend runs in a fresh process (MPI under ``mpiexec -n W+1``).  Measured t
 * ``per batch ms`` — 100 batches of one such task each (a new plan every time, so each batch
   also ships its plan): the latency of one round trip through the executor.
 
-These are the inputs of the speed-up model in the README.
+With ``--kind-cost``, instead: the fixed cost of a tracking task itself, in this process —
+cyclic-7's paths tracked in one piece and in 16, three times each, interleaved; the difference
+of the medians per extra task (the lanes of a task running part-empty while its last paths
+finish).  These are the inputs of the speed-up model in the README
+(``benchmarks/scaling_model.py``).
 """
 
 from __future__ import annotations
@@ -55,13 +59,43 @@ def measure(backend: str, workers: int, n_tasks: int) -> dict | None:
             "per_task_ms": 1e3 * per_task, "per_batch_ms": 1e3 * per_batch}
 
 
+def kind_cost(pieces: int = 16, repeat: int = 3) -> dict:
+    """Seconds a tracking task costs beyond its paths (see the module's text)."""
+    import statistics
+
+    import numpy as np
+
+    from aspect_dist import example_system
+    from aspect_dist.continuation.solve import make_plan, track_items
+
+    _, plan = make_plan(example_system("cyclic7"))
+    paths = np.arange(plan.n_paths)
+    track_items(plan, {"paths": paths[:8]}, {})
+    times: dict[int, list[float]] = {1: [], pieces: []}
+    for _ in range(repeat):
+        for k in times:
+            t = time.perf_counter()
+            for chunk in np.array_split(paths, k):
+                track_items(plan, {"paths": chunk}, {})
+            times[k].append(time.perf_counter() - t)
+    one, many = statistics.median(times[1]), statistics.median(times[pieces])
+    return {"paths": len(paths), "one_piece_s": one, "per_path_ms": 1e3 * one / len(paths),
+            "per_task_ms": 1e3 * (many - one) / (pieces - 1)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--backends", default="serial,processes,dask,mpi")
     parser.add_argument("--workers", default="1,2")
     parser.add_argument("--tasks", type=int, default=400)
+    parser.add_argument("--kind-cost", action="store_true", help="the fixed cost of a tracking task instead")
     parser.add_argument("--measure", nargs=2, metavar=("BACKEND", "WORKERS"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.kind_cost:
+        st = kind_cost()
+        print(f"cyclic-7, {st['paths']} paths: {st['one_piece_s']:.2f} s in one task, {st['per_path_ms']:.2f} ms a path, "
+              f"{st['per_task_ms']:.1f} ms more per extra task")
+        return
     if args.measure:
         st = measure(args.measure[0], int(args.measure[1]), args.tasks)
         if st is not None:

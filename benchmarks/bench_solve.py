@@ -4,10 +4,12 @@ Each solve runs in its own process, so wall time and peak memory (max RSS) are t
 running the command: ``python -m aspect_dist solve NAME --json OUT`` (the automatic start
 system: polyhedral where the mixed volume is the smallest count) against ``phc -b IN OUT``, and
 against the same command with the previous default, ``--start-system total_degree``.  The
-mixed-cell and tracking seconds are those the command reports.  PHCpack is optional: without
-``phc`` on the PATH its columns stay empty.
+mixed-cell and tracking seconds are those the command reports.  Each system runs ``--repeat``
+times, aspect-dist and PHCpack one after the other each time (paired runs: both see the same
+state of the machine), and the medians are shown.  PHCpack is optional: without ``phc`` on the
+PATH its columns stay empty.
 
-    python benchmarks/bench_solve.py [cyclic6 cyclic7 katsura7 katsura8] [--seed S]
+    python benchmarks/bench_solve.py [cyclic6 cyclic7 katsura7 katsura8] [--seed S] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import json
 import os
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -55,13 +58,36 @@ def phc_root_count(output: Path) -> int | None:
     return sum(map(int, counts)) if counts else None
 
 
+def _paired_run(name: str, seed: int, tmp: Path, env: dict, phc: str | None) -> dict:
+    """One run of aspect-dist (automatic start, then total degree) and of ``phc -b`` on ``name``."""
+    from aspect_dist import example_system, write_phc
+
+    out = tmp / f"{name}.json"
+    command = [sys.executable, "-m", "aspect_dist", "solve", name, "--seed", str(seed), "--json", str(out)]
+    wall, rss, stdout = run_timed(command, env)
+    doc = json.loads(out.read_text())
+    s = doc["summary"]
+    cells, tracking = reported_seconds(stdout)
+    row = {"system": name, "start": doc["start_system"], "paths": s["paths"],
+           "roots": s["nonsingular"] + s["singular"], "failed": s["failed"], "cells": cells,
+           "tracking": tracking, "time": wall, "rss": rss}
+    old = tmp / f"{name}-td.json"
+    row["td_time"], _, _ = run_timed(command[:-2] + ["--start-system", "total_degree", "--json", str(old)], env)
+    row["td_paths"] = json.loads(old.read_text())["summary"]["paths"]
+    if phc:
+        src, dst = tmp / f"{name}.phc", tmp / f"{name}.out"
+        src.write_text(write_phc(example_system(name)))
+        row["phc_time"], _, _ = run_timed([phc, "-b", str(src), str(dst)], env)
+        row["phc_roots"] = phc_root_count(dst)
+    return row
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("systems", nargs="*", default=DEFAULT)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeat", type=int, default=3, help="paired runs per system; medians are shown")
     args = parser.parse_args()
-
-    from aspect_dist import example_system, write_phc
 
     env = dict(os.environ, **ONE_CORE)
     # compile the numba kernels once so that no row pays for it
@@ -71,23 +97,14 @@ def main() -> None:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.systems:
-            out = Path(tmp) / f"{name}.json"
-            command = [sys.executable, "-m", "aspect_dist", "solve", name, "--seed", str(args.seed), "--json", str(out)]
-            wall, rss, stdout = run_timed(command, env)
-            doc = json.loads(out.read_text())
-            s = doc["summary"]
-            cells, tracking = reported_seconds(stdout)
-            row = {"system": name, "start": doc["start_system"], "paths": s["paths"],
-                   "roots": s["nonsingular"] + s["singular"], "failed": s["failed"], "cells": cells,
-                   "tracking": tracking, "time": wall, "rss": rss}
-            old = Path(tmp) / f"{name}-td.json"
-            row["td_time"], _, _ = run_timed(command[:-2] + ["--start-system", "total_degree", "--json", str(old)], env)
-            row["td_paths"] = json.loads(old.read_text())["summary"]["paths"]
+            runs = [_paired_run(name, args.seed, Path(tmp), env, phc) for _ in range(args.repeat)]
+            row = dict(runs[0])
+            row["rss"] = max(r["rss"] for r in runs)
+            for key in ("cells", "tracking", "time", "td_time", "phc_time"):
+                if key in row:
+                    row[key] = statistics.median(r[key] for r in runs)
             if phc:
-                src, dst = Path(tmp) / f"{name}.phc", Path(tmp) / f"{name}.out"
-                src.write_text(write_phc(example_system(name)))
-                row["phc_time"], _, _ = run_timed([phc, "-b", str(src), str(dst)], env)
-                row["phc_roots"] = phc_root_count(dst)
+                row["ratio"] = statistics.median(r["time"] / r["phc_time"] for r in runs)
             rows.append(row)
 
     head = (f"{'system':10} {'start':12} {'paths':>6} {'roots':>6} {'failed':>6} {'cells s':>7} {'track s':>7} "
@@ -100,7 +117,7 @@ def main() -> None:
                 f"{r['cells']:7.2f} {r['tracking']:7.2f} {r['time']:7.2f} {r['rss']:5d} {r['td_paths']:8d} "
                 f"{r['td_time']:6.2f}")
         if phc:
-            line += f" {str(r['phc_roots']):>9} {r['phc_time']:7.2f} {r['time'] / r['phc_time']:6.2f}"
+            line += f" {str(r['phc_roots']):>9} {r['phc_time']:7.2f} {r['ratio']:6.2f}"
         print(line)
     if not phc:
         print("(phc not found: install PHCpack with `apt-get install -y phcpack` for the reference columns)")

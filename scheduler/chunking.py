@@ -8,8 +8,8 @@ finish: about ten paths' worth of time per task).  :class:`Chunker` hands out ch
 time, as workers free up, by *guided self-scheduling* (Polychronopoulos and Kuck 1987) with a
 small first wave:
 
-* the items go out in the order given — the ones predicted to be longest first, where the
-  batch has a prediction (:attr:`~aspect_dist.continuation.execution.Batch.costs`);
+* the items go out in the order given (by number: a polyhedral cell's exponents, the one
+  predictor at hand, correlate only weakly with its paths' steps);
 * the first ``n_workers`` chunks are small (a ``1 / FIRST_SHARE`` share of the batch per
   worker): they start every worker at once and measure the seconds an item takes;
 * every later chunk takes ``1 / (FACTOR · n_workers)`` of what is left, so that chunks shrink
@@ -19,7 +19,8 @@ small first wave:
   (below which its own vectorized work runs part-empty; ``MIN_CHUNK`` for a kind without
   one), nor larger than ``max_items``.
 
-``benchmarks/bench_chunking.py`` simulates the policy against others on measured path costs.
+``benchmarks/bench_overhead.py`` measures both fixed costs; ``benchmarks/scaling_model.py`` puts
+the policy's task counts into the README's speed-up model.
 
 With one worker nothing needs balancing: the batch goes out in one task (in
 ``CHECKPOINT_CHUNKS`` when checkpointed, so that a kill loses at most that fraction).  The

@@ -23,7 +23,7 @@ from .chunking import Chunker
 MAX_ATTEMPTS = 3          # a task that fails this many times fails the run
 INLINE_PLAN_BYTES = 1 << 20   # plans up to this size travel with every task
 FIRST_WAVE = 2                # tasks per worker that carry a larger plan the workers have not seen
-IN_FLIGHT = 2                 # tasks per worker kept submitted: one running, one ready to start
+IN_FLIGHT = 1                 # tasks per worker kept submitted: a worker pulls its next chunk when one returns
 
 
 def _progress_bar(label: str | None, total: int, initial: int):
@@ -112,8 +112,7 @@ class ScheduledExecutor(Executor):
                 done[indices] = True
                 yield indices, columns
         resumed = int(done.sum())
-        order = batch.order()
-        chunker = Chunker(order[~done[order]], self.n_workers, self.backend.task_seconds, batch.kind.min_items,
+        chunker = Chunker(np.flatnonzero(~done), self.n_workers, self.backend.task_seconds, batch.kind.min_items,
                           batch.kind.max_items, store is not None)
         batch.stats.update(resumed=resumed, tasks=0, seconds=0.0)
         with _progress_bar(batch.progress, batch.n_items, resumed) as bar:

@@ -81,8 +81,6 @@ class Batch:
         options: plain data every task of the batch receives.
         checkpoint: a file recording finished items (a rerun resumes from it), or None.
         progress: a label for a progress bar over the items (on a terminal), or None.
-        costs: a prediction of each item's cost (any positive scale), or None: an executor
-            runs the items predicted to be longest first, so that the last tasks are short.
         stats: what the executor reports of the run: ``resumed`` (items read back from the
             checkpoint), ``seconds`` (spent in the tasks), ``tasks``.
     """
@@ -93,7 +91,6 @@ class Batch:
     options: dict = field(default_factory=dict)
     checkpoint: object = None
     progress: str | None = None
-    costs: np.ndarray | None = None
     stats: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -105,13 +102,6 @@ class Batch:
         self.plan_bytes = msgpack.packb({"kind": self.kind.name, "module": self.kind.module,
                                          "plan": self.plan.to_dict()})
         self.digest = hashlib.sha256(self.plan_bytes).hexdigest()   # names the plan everywhere
-
-    def order(self) -> np.ndarray:
-        """The item indices in the order they should run: by decreasing predicted cost, ties
-        (and every item, without a prediction) in index order."""
-        if self.costs is None:
-            return np.arange(self.n_items)
-        return np.argsort(-np.asarray(self.costs, dtype=np.float64), kind="stable")
 
     def task(self, indices: np.ndarray) -> bytes:
         """The payload of a task running the items ``indices``."""

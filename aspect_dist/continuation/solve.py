@@ -226,7 +226,7 @@ def track_items(plan: SolvePlan, items: dict, options: dict) -> dict:
     return path_columns(results, plan.n_variables)
 
 
-TRACK = TaskKind("track", SolvePlan, track_items, min_items=LANES)   # fewer paths leave lanes empty
+TRACK = TaskKind("track", SolvePlan, track_items, min_items=2 * LANES)   # fewer paths: lanes part-empty
 
 
 def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_groups=None,
