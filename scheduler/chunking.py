@@ -93,6 +93,8 @@ class Chunker:
         size = min(max(share, floor), self.largest, left)
         if left - size < self.smallest:          # no runt of a chunk at the end
             size = min(left, self.largest)
+        if self.checkpointed:                    # a kill loses at most 1/CHECKPOINT_CHUNKS of the batch
+            size = min(size, -(-n // CHECKPOINT_CHUNKS))
         return max(1, size)
 
     def next(self) -> np.ndarray | None:

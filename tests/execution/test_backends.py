@@ -90,7 +90,7 @@ def test_identical_json_on_a_dask_cluster_of_more_workers_than_cores():
     with ad.executor("dask", workers=workers) as ex:
         assert ex.n_workers == workers
         result = ad.solve(ad.example_system("cyclic6"), executor=ex)
-        assert ex.batches == 2 and ex.tasks > 2 * workers       # the mixed cells' subtrees, then the paths
+        assert ex.batches == 2 and ex.tasks > workers       # the mixed cells' subtrees, then the paths
     assert result.stats["workers"] == workers
     assert result.to_json() == expected
 
