@@ -88,13 +88,14 @@ def main() -> None:
     parser.add_argument("--backends", default="serial,processes,dask,mpi")
     parser.add_argument("--workers", default="1,2")
     parser.add_argument("--tasks", type=int, default=400)
-    parser.add_argument("--kind-cost", action="store_true", help="the fixed cost of a tracking task instead")
+    parser.add_argument("--kind-cost", action="store_true",
+                        help="the fixed cost of a tracking task instead")
     parser.add_argument("--measure", nargs=2, metavar=("BACKEND", "WORKERS"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.kind_cost:
         st = kind_cost()
-        print(f"cyclic-7, {st['paths']} paths: {st['one_piece_s']:.2f} s in one task, {st['per_path_ms']:.2f} ms a path, "
-              f"{st['per_task_ms']:.1f} ms more per extra task")
+        print(f"cyclic-7, {st['paths']} paths: {st['one_piece_s']:.2f} s in one task, "
+              f"{st['per_path_ms']:.2f} ms a path, {st['per_task_ms']:.1f} ms more per extra task")
         return
     if args.measure:
         st = measure(args.measure[0], int(args.measure[1]), args.tasks)

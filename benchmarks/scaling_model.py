@@ -22,11 +22,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from aspect_dist.continuation.solve import TRACK
 from scheduler.chunking import Chunker
+from workers.dask_backend import DaskBackend
+from workers.mpi_backend import MPIBackend
+from workers.processes import ProcessBackend
 
-TASK_SECONDS = {"processes": 0.2e-3, "MPI": 1.1e-3, "dask": 3e-3}
+TASK_SECONDS = {"processes": ProcessBackend.task_seconds, "MPI": MPIBackend.task_seconds,
+                "dask": DaskBackend.task_seconds}
 FIXED = 0.012                       # a: seconds a tracking task costs beyond its paths
-MIN_ITEMS = 64                      # the tracking kind's min_items (two lanes' widths)
 
 # (name, S, [(items, seconds) per batch], batches in the chain)
 RUNS = [("cyclic-7", 0.05, [(924, 1.31)], 1),
@@ -36,7 +40,7 @@ RUNS = [("cyclic-7", 0.05, [(924, 1.31)], 1),
 def chunk_times(n: int, seconds: float, workers: int, task_seconds: float) -> tuple[int, float]:
     """Tasks the scheduler cuts a batch of ``n`` items into, and its last chunk's seconds."""
     per_item = seconds / n
-    chunker = Chunker(np.arange(n), workers, task_seconds, MIN_ITEMS)
+    chunker = Chunker(np.arange(n), workers, task_seconds, TRACK.min_items)
     sizes = []
     while (chunk := chunker.next()) is not None:
         sizes.append(len(chunk))

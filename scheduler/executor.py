@@ -40,9 +40,10 @@ class ScheduledExecutor(Executor):
     MPI executor for every batch of the run; under MPI the ranks other than 0 serve tasks
     there until rank 0 closes the run.  Each batch is cut into tasks as workers free up
     (:class:`~scheduler.chunking.Chunker`); a plan of up to :data:`INLINE_PLAN_BYTES` travels
-    with every task (a worker builds it once and keeps it), a larger one with the first tasks of a batch and again when a worker reports it
-    missing; a failed task is retried up to :data:`MAX_ATTEMPTS` times; with a
-    checkpoint every finished task is recorded and a rerun skips what was recorded.
+    with every task (a worker builds it once and keeps it), a larger one with the first tasks
+    of a batch and again when a worker reports it missing; a failed task is retried up to
+    :data:`MAX_ATTEMPTS` times; with a checkpoint every finished task is recorded and a rerun
+    skips what was recorded.
 
     Attributes:
         batches, tasks: how many batches and tasks ran.

@@ -92,17 +92,22 @@ class FutureStream(TaskStream):
         if not self._ready:
             done, _ = wait(self._futures, return_when=FIRST_COMPLETED)
             for future in done:
-                task_id = self._futures.pop(future)
-                try:
-                    self._ready.append((task_id, future.result()))
-                except Exception as exc:    # reported to the scheduler, which retries the task
-                    self._ready.append((task_id, exc))
+                self._ready.append((self._futures.pop(future), outcome(future.result)))
         return self._ready.popleft()
 
     def close(self):
         for future in self._futures:
             future.cancel()
         self._futures.clear()
+
+
+def outcome(call):
+    """``call()`` — a task's result — or the exception it raised, which is reported to the
+    scheduler (it retries the task) rather than raised."""
+    try:
+        return call()
+    except Exception as exc:
+        return exc
 
 
 def prepare_worker() -> None:

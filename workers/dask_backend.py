@@ -13,7 +13,7 @@ import time
 from aspect_dist.continuation.tasks import run_task, warm_up
 from aspect_dist.errors import InvalidInputError, SolveError
 
-from .base import Backend, TaskStream
+from .base import Backend, TaskStream, outcome
 
 CONNECT_TIMEOUT = "15s"
 WAIT_SECONDS = 0.002        # how often a wait for tasks looks for finished ones
@@ -65,11 +65,7 @@ class DaskStream(TaskStream):
             if time.monotonic() - checked > POLL_SECONDS:
                 workerless_since, checked = self._backend.check_health(workerless_since), time.monotonic()
         future = self._ready.pop(0)
-        task_id = self._futures.pop(future)
-        try:
-            return task_id, future.result()
-        except Exception as exc:      # reported to the scheduler, which retries the task
-            return task_id, exc
+        return self._futures.pop(future), outcome(future.result)
 
     def close(self):
         for future in self._futures:

@@ -6,7 +6,7 @@ from collections import deque
 
 from aspect_dist.continuation.tasks import run_task
 
-from .base import Backend, TaskStream
+from .base import Backend, TaskStream, outcome
 
 
 class SerialStream(TaskStream):
@@ -20,10 +20,7 @@ class SerialStream(TaskStream):
 
     def next(self):
         task_id, task, plan = self._queue.popleft()
-        try:
-            return task_id, run_task(task, plan)
-        except Exception as exc:      # reported to the scheduler
-            return task_id, exc
+        return task_id, outcome(lambda: run_task(task, plan))
 
     def close(self):
         self._queue.clear()

@@ -218,6 +218,12 @@ def executor(backend: str = "serial", workers: int | None = None, scheduler: str
 _open = executor      # the name ``executor`` is also the keyword argument of every algorithm
 
 
+def check_executor(executor) -> None:
+    """Raise unless ``executor`` is an executor (:func:`executor`)."""
+    if not (hasattr(executor, "gather") and hasattr(executor, "is_root")):
+        raise InvalidInputError(f"executor: expected an executor (aspect_dist.executor(...)), got {executor!r}")
+
+
 def run_on(work: Callable[[Executor], object], executor: Executor | None = None, backend: str = "serial",
            workers: int | None = None, scheduler: str | None = None, scheduled: bool = False):
     """``work(ex)`` on the executor given, or on one opened for this call alone.
@@ -229,8 +235,7 @@ def run_on(work: Callable[[Executor], object], executor: Executor | None = None,
     reaches every process of the run.
     """
     if executor is not None:
-        if not (hasattr(executor, "gather") and hasattr(executor, "is_root")):
-            raise InvalidInputError(f"executor: expected an executor (aspect_dist.executor(...)), got {executor!r}")
+        check_executor(executor)
         if (backend, workers, scheduler) != ("serial", None, None):
             raise InvalidInputError("executor: give either executor= or backend=/workers=/scheduler=, not both")
         return work(executor) if executor.is_root else None

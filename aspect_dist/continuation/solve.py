@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from .endgame import EndgameOptions, EndStatus, endgame
 from .evaluation import LANES, CompiledSystem
-from .execution import Batch, TaskKind, run_on
+from .execution import Batch, TaskKind, check_executor, run_on
 from .homotopy import parameter_homotopy, straight_line
 from .path_result import PathResult, ReturnCode, path_columns, path_results
 from .phc import as_system
@@ -381,8 +381,10 @@ def solve(system, *, executor=None, backend: str = "serial", workers: int | None
             start system with more than ``max_paths`` paths).
         SolveError: a task kept failing; what was checkpointed stays in the checkpoint.
     """
+    if executor is not None:
+        check_executor(executor)
     # the roots are counted on the executor given (its workers search the mixed cells)
-    counting = executor if getattr(executor, "is_root", False) and hasattr(executor, "gather") else None
+    counting = executor if executor is not None and executor.is_root else None
     system, plan = make_plan(system, seed=seed, start_system=start_system, variable_groups=variable_groups,
                              parameters=parameters, start_solutions=start_solutions,
                              start_parameters=start_parameters, target_parameters=target_parameters,

@@ -80,7 +80,8 @@ class BinomialSystem:
             rest //= self.radix[i]
         log_z = np.empty((len(k), n), dtype=np.complex128)
         for i in range(n):
-            log_z[:, i] = (self.log_r[i] - _combination(log_z, self.L[i][:i]) + 2j * np.pi * digits[:, i]) / self.L[i][i]
+            known = _combination(log_z, self.L[i][:i])
+            log_z[:, i] = (self.log_r[i] - known + 2j * np.pi * digits[:, i]) / self.L[i][i]
         return np.exp(np.stack([_combination(log_z, row) for row in self.W], axis=1))
 
 

@@ -387,9 +387,9 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     order = sorted(range(len(S)), key=lambda i: len(lower[i]))
     edges = [e for i in order for e in lower[i]]
     level_start = np.cumsum([0] + [len(lower[i]) for i in order]).astype(np.int64)
-    plan = CellSearch(level_start, *_edge_arrays(S, w, edges))
-    compatible, spent = _pairs(level_start, *plan.arrays, limit - work)
-    plan.compatible = compatible
+    arrays = _edge_arrays(S, w, edges)
+    compatible, spent = _pairs(level_start, *arrays, limit - work)
+    plan = CellSearch(level_start, *arrays, compatible)
     work += spent
     if work > limit:
         raise BudgetExceeded(f"the mixed-cell search needs more than {limit} units of work")
@@ -414,7 +414,7 @@ class CellSearch:
     """The search's data — the edges' constraints and the table of compatible pairs — as a
     plan that tasks of kind :data:`CELLS` rebuild."""
 
-    def __init__(self, level_start, EQ, EQB, INQ, INQB, INQN, compatible=None):
+    def __init__(self, level_start, EQ, EQB, INQ, INQB, INQN, compatible):
         self.level_start = level_start
         self.arrays = (EQ, EQB, INQ, INQB, INQN)
         self.compatible = compatible
