@@ -15,7 +15,7 @@ from aspect_dist.errors import InvalidInputError, SolveError
 
 from .base import Backend, TaskStream, outcome
 
-CONNECT_TIMEOUT = "15s"
+CONNECT_TIMEOUT = "15s"    # to reach the scheduler, and for its first worker to join
 WAIT_SECONDS = 0.002        # how often a wait for tasks looks for finished ones
 POLL_SECONDS = 1.0          # how often it looks at the cluster's health
 WORKERLESS_SECONDS = 60     # a cluster without a worker for this long ends the run
@@ -110,10 +110,13 @@ class DaskBackend(Backend):
             self._client = Client(self.address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise InvalidInputError(f"scheduler: cannot connect to {self.address!r} ({exc})") from None
-        workers = self._client.scheduler_info()["workers"]
-        if not workers:
+        try:                      # a cluster started beside the command may not have its workers yet
+            self._client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
+        except TimeoutError:
             self.close()
-            raise InvalidInputError(f"scheduler: {self.address!r} has no workers")
+            raise InvalidInputError(f"scheduler: {self.address!r} has no workers "
+                                    f"(none joined within {CONNECT_TIMEOUT})") from None
+        workers = self._client.scheduler_info()["workers"]
         self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
         self._warm_up()
 

@@ -174,3 +174,27 @@ def test_the_scheduler_killed_mid_run_is_one_error_line(tmp_path):
     assert solver.returncode == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and err.startswith("aspect-dist: error: scheduler:"), err
     assert checkpoint.stat().st_size > 0              # what was done stays
+
+
+@pytest.mark.dask
+def test_a_command_started_with_its_cluster_waits_for_the_first_worker(tmp_path):
+    """The scheduler, its worker and the command start together: the command connects before
+    the worker has joined, and waits for it rather than finding no workers."""
+    from helpers import free_port, stop
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
+                                  "--port", str(port), "--no-dashboard"], **quiet)
+    worker = subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
+                               "--nthreads", "1", "--no-dashboard"], **quiet)
+    try:
+        proc = subprocess.run([sys.executable, "-m", "aspect_dist", "solve", "noon3", "--backend", "dask",
+                               "--scheduler", address, "--json", str(tmp_path / "n3.json")],
+                              capture_output=True, text=True, timeout=300)
+    finally:
+        stop([worker, scheduler])
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((tmp_path / "n3.json").read_text())["summary"]["nonsingular"] == 21
+
