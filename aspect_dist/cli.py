@@ -92,10 +92,11 @@ def build_parser() -> argparse.ArgumentParser:
     events.add_argument("--kinds", default=None,
                         help="the event curves to trace, comma separated (default all: parabolic, flecnodal, "
                         "tangent_crossing, cusp_crossing, triple_point)")
-    events.add_argument("--critical", choices=("sampled", "exact", "solve"), default="sampled",
+    events.add_argument("--critical", choices=("sampled", "exact", "solve", "monodromy"), default="sampled",
                         help="find the critical points of each event curve from slices (default) or by "
                         "solving the critical system (exact, with sections moved from witness sets; much "
-                        "slower for tangent crossings; 'solve' is its earlier name)")
+                        "slower for tangent crossings; 'solve' is its earlier name), or the same points by "
+                        "monodromy from a witness set, stopped by a trace test")
     events.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves run")
     events.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
     events.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
@@ -111,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
     graph.add_argument("--transparent", action="store_true", help="keep the occluded events (a transparent object)")
     graph.add_argument("--kinds", default=None, help="the event curves to trace (default all)")
-    graph.add_argument("--critical", choices=("sampled", "exact", "solve"), default="sampled",
+    graph.add_argument("--critical", choices=("sampled", "exact", "solve", "monodromy"), default="sampled",
                        help="how the event curves' critical points are found (see events)")
     graph.add_argument("--events", metavar="FILE", default=None,
                        help="reuse the events of an earlier run (its events.json or aspect_graph.json)")

@@ -210,14 +210,18 @@ def settle(results: list[PathResult], redone: list[PathResult]) -> list[PathResu
 
 def track_items(plan: SolvePlan, items: dict, options: dict) -> dict:
     """The task of kind ``"track"``: the paths ``items["paths"]`` of ``plan``, each with its own
-    target parameters ``items["targets"]`` in a sweep; the paths sharing a target are tracked
-    as one batch (a path's arithmetic never depends on its batch-mates)."""
+    target parameters ``items["targets"]`` in a sweep (and its own start parameters
+    ``items["starts"]``, where given); the paths sharing both are tracked as one batch (a
+    path's arithmetic never depends on its batch-mates)."""
     tracker = PRESETS[options["preset"]] if options.get("preset", "default") != "default" else None
     paths = items["paths"]
     results: list = [None] * len(paths)
     if "targets" in items:
-        targets, where = np.unique(items["targets"], axis=0, return_inverse=True)
-        groups = [(plan.retarget(t), np.flatnonzero(where.reshape(-1) == g)) for g, t in enumerate(targets)]
+        k = items["targets"].shape[1]
+        ends = np.hstack([items["targets"], items.get("starts", np.zeros((len(paths), 0), np.complex128))])
+        pairs, where = np.unique(ends, axis=0, return_inverse=True)
+        groups = [(replace(plan.retarget(e[:k]), start_parameters=e[k:]) if len(e) > k else plan.retarget(e),
+                   np.flatnonzero(where.reshape(-1) == g)) for g, e in enumerate(pairs)]
     else:
         groups = [(plan, np.arange(len(paths)))]
     for p, rows in groups:
@@ -413,9 +417,10 @@ def solve_plan(system: PolynomialSystem, plan: SolvePlan, *, executor=None, back
     return run_on(work, executor, backend, workers, scheduler, scheduled=checkpoint is not None or progress)
 
 
-def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=None, progress=None):
-    """Every path of ``plan`` in ``paths`` — to each row of ``targets`` in turn, for a sweep —
-    tracked on ``ex``, then the suspect ones again with the conservative preset.
+def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=None, progress=None, starts=None):
+    """Every path of ``plan`` in ``paths`` — to each row of ``targets`` in turn, for a sweep,
+    and from its own row of ``starts`` where given — tracked on ``ex``, then the suspect ones
+    again with the conservative preset.
 
     Returns ``(results, stats)``: one list of path results per target (one list without
     targets), and the run's counts.
@@ -424,6 +429,8 @@ def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=N
     items = {"paths": np.tile(paths, K)}
     if targets is not None:
         items["targets"] = np.repeat(np.asarray(targets, dtype=np.complex128).reshape(K, -1), len(paths), axis=0)
+    if starts is not None:
+        items["starts"] = np.tile(np.asarray(starts, dtype=np.complex128).reshape(len(paths), -1), (K, 1))
     batch = Batch(TRACK, plan, items, {"preset": "default"}, checkpoint, progress)
     found = path_results(ex.gather(batch))
     groups = [found[k * len(paths):(k + 1) * len(paths)] for k in range(K)]
@@ -434,6 +441,8 @@ def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=N
         again = {"paths": np.array([p for _, p in suspects], dtype=np.int64)}
         if targets is not None:
             again["targets"] = items["targets"][[k * len(paths) for k, _ in suspects]]
+        if starts is not None:
+            again["starts"] = items["starts"][[k * len(paths) + list(paths).index(p) for k, p in suspects]]
         retrack = Batch(TRACK, plan, again, {"preset": "conservative"})
         for (k, _), r in zip(suspects, path_results(ex.gather(retrack))):
             redone[k].append(r)

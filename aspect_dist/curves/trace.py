@@ -6,6 +6,7 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
    ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
    without expanding the determinant.  Solved from a total-degree start, or, when the
    variables fall into groups, from the multihomogeneous start of the groups and ``v`` — or,
+   with ``critical="monodromy"``, from the witness set by monodromy (:mod:`.monodromy`) — or,
    with ``critical="sampled"``, from evenly spaced slices and the marches between them
    (:meth:`CurveTracer.sampled_critical_points`), without that system's start paths.
 2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j`` (of the variables whose faces
@@ -40,7 +41,7 @@ from .tracer import MERGE_TOL, CurveTracer
 
 TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
 SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
-CRITICAL_MODES = ("exact", "solve", "sampled")   # "solve" is "exact"'s earlier name
+CRITICAL_MODES = ("exact", "solve", "monodromy", "sampled")   # "solve" is "exact"'s earlier name
 
 
 def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -102,7 +103,9 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         faces: the variables (names) whose box faces the curve may cross; default all.  Leave
             out those the curve is known to stay strictly inside (saves their solves).
         critical: how the critical points are found: ``"exact"`` (or ``"solve"``) — every
-            solution of the critical system (step 1); ``"sampled"`` — from ``samples + 1`` evenly spaced
+            solution of the critical system (step 1) from a start system; ``"monodromy"`` —
+            the same points from the witness set by monodromy (:mod:`.monodromy`), proved
+            complete by a trace test, in paths a multiple of their true number; ``"sampled"`` — from ``samples + 1`` evenly spaced
             slices and :data:`~.tracer.SEED_SLICES` slices in each other variable of the sweep
             variable's group (:meth:`CurveTracer.sampled_critical_points`), without the
             critical system's start paths, missing only components narrower than
@@ -147,7 +150,9 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
     def work(ex):
         tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices, use_witness=critical != "sampled")
-        if critical != "sampled":
+        if critical == "monodromy":
+            critical_points = tracer.monodromy_critical_points
+        elif critical != "sampled":
             critical_points = tracer.critical_points
         else:
             def critical_points():
@@ -169,10 +174,13 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found),
                        "paths_by_step": {"critical": tracer.critical_paths, "witness_sets": witness_paths,
                                          "sections": tracer.paths - tracer.critical_paths - witness_paths},
-                       "critical": "sampled" if critical == "sampled" else "exact", "witness_sets": witness,
+                       "critical": critical if critical in ("sampled", "monodromy") else "exact",
+                       "complex_critical_points": tracer.complex_critical, "witness_sets": witness,
                        "sections_proved_complete": sections_complete,
                        "proved_complete": tracer.critical_exact and sections_complete,
                        "certified_points": certified, "uncertified_points": len(uncertified)}
+        if tracer.monodromy is not None:
+            graph.stats["monodromy"] = tracer.monodromy
         graph.uncertified_points = uncertified
         return graph
 

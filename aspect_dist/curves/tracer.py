@@ -18,6 +18,7 @@ from ..continuation.polynomial import PolynomialSystem
 from ..continuation.solve import solve, sweep
 from ..continuation.start.bezout import bezout_number
 from .marching import MARCH, MARCH_FRACTIONS, march_plan
+from .monodromy import CriticalMonodromy
 from .witness import CURVE_TRACKING, WitnessSet, distinct_rows
 
 REAL_TOL = 1e-7        # relative imaginary part below which a point counts as real
@@ -79,6 +80,8 @@ class CurveTracer:
         self._critical_lock = threading.RLock()
         self.critical_exact = False     # critical points from the critical system, no path lost
         self.critical_paths = 0         # paths of that solve
+        self.complex_critical = None    # its distinct finite regular solutions, complex included
+        self.monodromy = None           # how the monodromy solve went, where it was used
         self.certified = 0
         self._uncertified: list = []    # (point, whether a critical point) not certified
         self._certified_critical = np.zeros((0, system.n_variables))
@@ -108,12 +111,30 @@ class CurveTracer:
             return self._critical_compiled
 
     def critical_points(self) -> np.ndarray:
-        """Real critical points of the sweep coordinate on the curve, in the box (step 1)."""
+        """Real critical points of the sweep coordinate on the curve, in the box (step 1), every
+        solution of the critical system from a start system; their complex count is kept."""
         system, vs = self.critical_system()
         result = self._solve(system, tracker_options=CURVE_TRACKING, **self._start(extra=vs))
         self.critical_exact = result.n_failed == 0
         self.critical_paths = result.n_paths
+        self.complex_critical = len(distinct_rows(result.solutions(only_nonsingular=True)[:, :self.system.n_variables]))
         return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
+
+    def monodromy_critical_points(self) -> np.ndarray:
+        """Real critical points of the sweep coordinate on the curve, in the box (step 1), by
+        monodromy from the witness set of the sweep variable's group (:mod:`.monodromy`): as
+        many paths as there are critical points, times the loops, not a start system's count."""
+        M = CriticalMonodromy(self.expressions, self.system.variables, self.sweep, self.witness(self.sweep),
+                              executor=self.executor, seed=self.seed)
+        found = M.at_target()
+        self.monodromy = {"loops": M.loops, "generic_critical_points": len(M.base), "trace_defect": M.defect,
+                          "complete": M.complete, "paths_by_step": dict(M.paths), "lost_by_step": dict(M.lost)}
+        self.critical_exact = M.complete and M.lost["target"] == 0 and self.witness(self.sweep).complete
+        self.critical_paths = sum(M.paths.values())
+        self.complex_critical = M.regular_at_target
+        with self._count:
+            self.solve_paths += self.critical_paths
+        return _real_points(found, self.lo, self.hi)
 
     def certify(self, points: np.ndarray, j: int | None = None, c: float | None = None) -> np.ndarray:
         """Which real ``points`` are certified (:mod:`aspect_dist.continuation.certify`): as zeros of the curve's
@@ -158,7 +179,8 @@ class CurveTracer:
         return None if abs(a @ v) < 1e-12 else np.concatenate([p, v / (a @ v)])
 
     def path_estimate(self, critical: str = "exact") -> int:
-        """Start paths of the critical (or, when ``critical="sampled"``, the seed sections'),
+        """Start paths of the critical (or, when ``critical="sampled"``, the seed sections'; with
+        ``"monodromy"``, the witness set's, the loops not counted),
         face and generic slice solves under the curve's multi-homogeneous groups (the parameter
         homotopies then take one path per finite solution of a generic hyperplane section).
         An upper bound: where a mixed volume is smaller, ``auto`` tracks that many."""
@@ -179,7 +201,9 @@ class CurveTracer:
             plane = [[int(j in g) for g in groups]]
             return bezout_number(np.vstack([self.system.multidegrees(groups), plane]), [len(g) for g in groups])
 
-        if critical != "sampled":
+        if critical == "monodromy":     # the witness set; the loops' paths are not known before
+            first = hyperplane(self.sweep)
+        elif critical != "sampled":
             system, vs = self.critical_system()
             first = paths(system, vs)
         else:                   # the critical system is not built: its sympy Jacobian costs seconds

@@ -273,7 +273,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
             :func:`~aspect_dist.curves.trace.trace_curve`): ``"sampled"`` — from slices, without the
             critical systems' start paths (for a quartic's tangent crossings 55,024 of them,
             almost all ending at infinity); ``"exact"`` (or ``"solve"``) — every root of the
-            critical system.
+            critical system; ``"monodromy"`` — the same roots by monodromy from a witness set.
         executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.continuation.solve`; every
             solve and march of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
@@ -382,9 +382,10 @@ def completeness(stats: dict, critical: str) -> dict:
     (:mod:`aspect_dist.curves.witness`), and its critical system solved with no path lost; how many points
     were certified (:mod:`aspect_dist.continuation.certify`) and how many not; and the same per event curve, with its
     witness sets (degree, paths, trace test) and the points left uncertified."""
-    curves = {name: {k: st[k] for k in ("critical", "critical_points", "sections_proved_complete", "proved_complete",
-                                         "certified_points", "uncertified_points", "uncertified", "paths",
-                                         "paths_by_step", "seconds", "witness_sets")}
+    curves = {name: {k: st[k] for k in ("critical", "critical_points", "complex_critical_points",
+                                         "sections_proved_complete", "proved_complete", "certified_points",
+                                         "uncertified_points", "uncertified", "paths", "paths_by_step", "seconds",
+                                         "witness_sets", "monodromy") if k in st}
               for name, st in stats.items()}
     return {"critical_points": "sampled" if critical == "sampled" else "exact",
             "traces_proved_complete": critical != "sampled" and all(c["proved_complete"] for c in curves.values()),
