@@ -57,7 +57,7 @@ def main() -> None:
                     st = stats[kind]
                     print(f"{name:8} {kind:17} {mode:10} {st['paths_by_step']['critical']:14d} "
                           f"{st['complex_critical_points']:7d} {st['critical_points']:5d} "
-                          f"{str(st['proved_complete']):>8} {st['paths']:9d} {seconds:8.1f}")
+                          f"{st['proved_complete']!s:>8} {st['paths']:9d} {seconds:8.1f}")
                     if "monodromy" in st:
                         m = st["monodromy"]
                         print(f"{'':8} {'':17} {'':10} loops {m['loops']}, paths by step {m['paths_by_step']}, "

@@ -61,9 +61,9 @@ from .witness import CURVE_TRACKING, SAME_TOL, TRACE_TOL, WitnessSet, trace_defe
 MAX_LOOPS = 40          # loops at most
 STALLED_LOOPS = 5       # loops in a row that bring no new point: give up
 REDRAWS = 3             # times the pencil's points q1, q2 may be drawn again after a failed path
-# a loop vertex's β lies this many spreads of the witness values from their mean: measured on a
-# generic quartic's parabolic curve (320 critical points), a loop then permutes about 2/3 of them,
-# against 1/3 or less with 2 or 8 spreads
+# a random β (the base, the trace test's points, the loops' vertices) lies this many spreads of
+# the witness values from their mean: measured on a generic quartic's parabolic curve (320
+# critical points), a loop then permutes about 2/3 of them, against 1/3 or less with 2 or 8 spreads
 LOOP_WIDTH = 0.5
 CHUNK = 64              # points carried round a loop at a time, at least (a quarter of them at most)
 
@@ -79,6 +79,8 @@ class CriticalMonodromy:
             points), ``target``.
         lost: the paths of each step that ended at infinity or failed.
         loops: loops made.
+        regular_at_target: the distinct regular critical points of ``X_sweep`` (after
+            :meth:`at_target`).
     """
 
     def __init__(self, expressions, variables, sweep: int, witness: WitnessSet, *, executor, seed: int):
@@ -102,6 +104,7 @@ class CriticalMonodromy:
         self.loops = 0
         self.lost = dict.fromkeys(self.paths, 0)
         self.defect = np.inf
+        self.regular_at_target = None
         self.tangents = self._tangents(witness.points)
         self.rho = self._complex(m)
         self.beta0 = self._typical(self.rho)
@@ -117,7 +120,7 @@ class CriticalMonodromy:
         T = np.array([np.linalg.svd(Jk)[2][-1].conj() for Jk in J]).reshape(len(X), self.m)
         return T / (T @ self.a)[:, None]
 
-    def _typical(self, rho: np.ndarray, width: float = 0.5) -> complex:
+    def _typical(self, rho: np.ndarray, width: float = LOOP_WIDTH) -> complex:
         """A random ``β`` for the form ``ρ`` about the mean of its values ``ρ · t`` at the witness
         points, ``width`` times their spread away: a hyperplane far from them would put every
         critical point near infinity."""
@@ -129,15 +132,9 @@ class CriticalMonodromy:
         """The parameter vector ``(ρ, β)`` (``ρ = ρ₀`` unless given)."""
         return np.concatenate([self.rho if rho is None else rho, [beta]]).astype(np.complex128)
 
-    def move(self, points: np.ndarray, p0, p1, step: str) -> np.ndarray:
-        """``points`` at parameters ``p0`` (one vector, or one row per point) moved to ``p1``:
-        ``(len(points), 2m)``, a row of NaN where the path did not end at a finite point.  An
-        end classified singular counts: at generic parameters the fibre has no singular point,
-        and the label comes from the Jacobian's condition number, unscaled, which exceeds the
-        threshold at points of size 5 on a degree-10 equation (measured: 4e11 at a point that
-        the loops then reach again as a regular one)."""
-        if not len(points):
-            return np.zeros((0, 2 * self.m), complex)
+    def _track(self, points: np.ndarray, p0, p1, step: str) -> list:
+        """The path results of ``points`` at parameters ``p0`` (one vector, or one row per
+        point) moved to ``p1``, ordered as the points; counted under ``step``."""
         p0 = np.asarray(p0, dtype=np.complex128)
         plan = SolvePlan(self.compiled, [list(range(2 * self.m))], "parameter", self.seed, CURVE_TRACKING,
                          start_solutions=points, start_parameters=p0 if p0.ndim == 1 else p0[0],
@@ -145,14 +142,21 @@ class CriticalMonodromy:
         (results,), _ = track_all(self.executor, plan, np.arange(len(points)), targets=[p1],
                                   starts=p0 if p0.ndim == 2 else None)
         self.paths[step] += len(points)
+        self.lost[step] += sum(not r.return_code.is_success for r in results)
+        return results
+
+    def move(self, points: np.ndarray, p0, p1, step: str) -> np.ndarray:
+        """``points`` at parameters ``p0`` (one vector, or one row per point) moved to ``p1``:
+        ``(len(points), 2m)``, a row of NaN where the path did not end at a finite point.  An
+        end classified singular counts: at generic parameters the fibre has no singular point,
+        and the label comes from the Jacobian's condition number, unscaled, which exceeds the
+        threshold at points of size 5 on a degree-10 equation (measured: 4e11 at a point that
+        the loops then reach again as a regular one)."""
         out = np.full((len(points), 2 * self.m), np.nan, complex)
-        self.regular = np.zeros(len(points), dtype=bool)    # the last move's regular ends
-        for r in results:
-            if r.return_code.is_success:
-                out[r.path_number] = r.solution
-                self.regular[r.path_number] = not r.return_code.is_singular
-            else:
-                self.lost[step] += 1
+        if len(points):
+            for r in self._track(points, p0, p1, step):
+                if r.return_code.is_success:
+                    out[r.path_number] = r.solution
         return out
 
     def _seeds(self, X: np.ndarray) -> np.ndarray:
@@ -194,7 +198,7 @@ class CriticalMonodromy:
                         return False
                     self.loops += 1
                     vertices = [self._complex(self.m) for _ in range(2)]
-                    loops.append([[self.parameters(self._typical(rho, LOOP_WIDTH), rho) for rho in vertices], 0, False])
+                    loops.append([[self.parameters(self._typical(rho), rho) for rho in vertices], 0, False])
                     pending = [len(loops) - 1]
                 loop = loops[pending[0]]
                 size = min(len(self.base) - loop[1], max(CHUNK, len(self.base) // 4))
@@ -214,14 +218,16 @@ class CriticalMonodromy:
         return False
 
     def at_target(self) -> np.ndarray:
-        """The critical points of ``X_sweep``: the base points moved to ``t_sweep = 0``; the
-        finite ends ``(k, m)`` (complex), regular or not (``regular_at_target`` counts the
-        regular ones).  A path that ends at infinity is a
-        critical point of the generic form that ``X_sweep`` does not have."""
+        """The critical points of ``X_sweep``: the base points moved to ``t_sweep = 0``, the
+        finite ends ``(k, m)`` (complex), regular or not; ``regular_at_target`` counts the
+        regular ones.  A path that ends at infinity is a critical point of the generic form
+        that ``X_sweep`` does not have."""
         target = self.parameters(0.0, rho=np.eye(self.m)[self.sweep])
-        Y = self.move(self.base, self.parameters(self.beta0), target, "target")
-        self.regular_at_target = len(_distinct(Y[self.regular]))
-        return _distinct(Y[np.isfinite(Y).all(axis=1)])[:, :self.m]
+        results = self._track(self.base, self.parameters(self.beta0), target, "target") if len(self.base) else []
+        ends = [r for r in results if r.return_code.is_success]
+        regular = np.array([r.solution for r in ends if not r.return_code.is_singular]).reshape(-1, 2 * self.m)
+        self.regular_at_target = len(_distinct(regular))
+        return _distinct(np.array([r.solution for r in ends]).reshape(-1, 2 * self.m))[:, :self.m]
 
 
 def _distinct(Y: np.ndarray) -> np.ndarray:
