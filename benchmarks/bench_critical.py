@@ -1,6 +1,6 @@
 """The critical points of event curves, from a start system and by monodromy, in the same run.
 
-    python benchmarks/bench_critical.py [--surfaces generic,bean] [--kinds parabolic]
+    python benchmarks/bench_critical.py [--surfaces generic-quartic,bean] [--kinds parabolic]
                                         [--modes exact,monodromy] [--workers 2]
 
 For each surface, event curve and way of finding the critical points (``exact``: the critical
@@ -10,10 +10,9 @@ critical points found (distinct, finite, regular), the real ones in the box, whe
 proved complete, the paths of the whole trace and the seconds.  For monodromy it adds the loops
 and the paths of each of its steps.
 
-``generic`` is a quartic of our own with random coefficients whose leading form is definite and
-not a power of x² + y² + z² (so it is smooth at infinity): its parabolic curve is the complete
-intersection of degrees 4 and 8, of degree 32 and genus 129, so a generic linear form has
-2·32 + 2·129 - 2 = 320 = 20·d·(d-2)² critical points on it.
+``generic-quartic`` is the built-in quartic with arbitrary coefficients, smooth at infinity: its
+parabolic curve is the complete intersection of degrees 4 and 8, of degree 32 and genus 129, so a
+generic linear form has 2·32 + 2·129 - 2 = 320 = 20·d·(d-2)² critical points on it.
 """
 
 from __future__ import annotations
@@ -24,26 +23,17 @@ import time
 import aspect_dist as ad
 from aspect_dist.events.tracing import visual_events
 from aspect_dist.surfaces.examples import example_surface
-from aspect_dist.surfaces.implicit import ImplicitSurface
-
-GENERIC = ("x**4 + 1.1*y**4 + 0.9*z**4 + 0.3*x**2*y**2 + 0.2*y**2*z**2 + 0.25*x**2*z**2 + 0.1*x**3*y"
-           " - 0.15*y*z**3 + 0.12*x*y*z**2 + 0.3*x**3 - 0.2*y**2*z + 0.1*x*y*z - 2*x**2 - 1.5*y**2"
-           " + 0.5*z**2 + 0.3*x*z + 0.1*y - 1")
-
-
-def surface(name: str):
-    return ImplicitSurface(GENERIC, name="generic") if name == "generic" else example_surface(name)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--surfaces", default="generic")
+    parser.add_argument("--surfaces", default="generic-quartic")
     parser.add_argument("--kinds", default="parabolic")
     parser.add_argument("--modes", default="exact,monodromy")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     backend = "serial" if args.workers == 1 else "processes"
-    print(f"{'surface':8} {'curve':17} {'mode':10} {'critical paths':>14} {'complex':>7} {'real':>5} "
+    print(f"{'surface':15} {'curve':17} {'mode':10} {'critical paths':>14} {'complex':>7} {'real':>5} "
           f"{'complete':>8} {'all paths':>9} {'seconds':>8}")
     with ad.executor(backend, workers=args.workers) as ex:
         ad.solve(ad.PolynomialSystem(["x^2 - 1"]), executor=ex)      # load the compiled kernels first
@@ -52,15 +42,15 @@ def main() -> None:
                 for mode in args.modes.split(","):
                     stats: dict = {}
                     started = time.perf_counter()
-                    visual_events(surface(name), kinds=[kind], critical=mode, executor=ex, stats=stats)
+                    visual_events(example_surface(name), kinds=[kind], critical=mode, executor=ex, stats=stats)
                     seconds = time.perf_counter() - started
                     st = stats[kind]
-                    print(f"{name:8} {kind:17} {mode:10} {st['paths_by_step']['critical']:14d} "
+                    print(f"{name:15} {kind:17} {mode:10} {st['paths_by_step']['critical']:14d} "
                           f"{st['complex_critical_points']:7d} {st['critical_points']:5d} "
                           f"{st['proved_complete']!s:>8} {st['paths']:9d} {seconds:8.1f}")
                     if "monodromy" in st:
                         m = st["monodromy"]
-                        print(f"{'':8} {'':17} {'':10} loops {m['loops']}, paths by step {m['paths_by_step']}, "
+                        print(f"{'':15} {'':17} {'':10} loops {m['loops']}, paths by step {m['paths_by_step']}, "
                               f"lost {m['lost_by_step']}, trace defect {m['trace_defect']:.1e}")
 
 

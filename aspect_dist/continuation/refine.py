@@ -10,7 +10,7 @@ from .linalg import batched_solve, condition_numbers, max_norm
 from .path_result import PathResult, ReturnCode
 
 REFINE_ITERATIONS = 6
-SINGULAR_CONDITION = 1e10   # an endpoint with a larger condition number is singular
+SINGULAR_CONDITION = 1e10   # an endpoint with a larger condition number (rows scaled) is singular
 
 
 def dehomogenize(X: np.ndarray, columns) -> np.ndarray:
@@ -40,6 +40,20 @@ def newton_refine(system: CompiledSystem, x: np.ndarray) -> tuple[np.ndarray, np
     return best, best_res
 
 
+def scaled_conditions(system: CompiledSystem, x: np.ndarray) -> np.ndarray:
+    """Condition numbers of the Jacobians at ``x (B, n)`` with each equation's row divided by
+    the size its terms can have there, ``max_j Σ |c| |∂_j x^a|`` at ``|x|``.  An equation's scale
+    says nothing of a root's conditioning: a degree-10 equation at a point of size 10 has a row
+    of size 1e9 beside those of linear ones (measured: 1.9e10 unscaled at a regular root whose
+    scaled condition is 1e3), while a row that is small because the root is multiple stays
+    small against its terms' size."""
+    _, J = system.evaluate(x)
+    _, bound = system.absolute().evaluate(np.abs(x).astype(np.complex128))
+    scale = np.abs(bound).max(axis=2, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return condition_numbers(J / np.where(scale > 0, scale, 1.0))
+
+
 def classify(system: CompiledSystem, columns, path_numbers, X, end_status, winding, steps,
              infinity_tol: float) -> list[PathResult]:
     """One :class:`PathResult` per endpoint ``X (B, n + k)`` of the endgame."""
@@ -56,8 +70,7 @@ def classify(system: CompiledSystem, columns, path_numbers, X, end_status, windi
     if finite.any():
         x0 = dehomogenize(X[finite], columns)
         refined, res = newton_refine(system, x0)
-        _, J = system.evaluate(refined)
-        cond = condition_numbers(J)
+        cond = scaled_conditions(system, refined)
         singular[finite] = (cond > SINGULAR_CONDITION) | (winding[finite] > 1)
         # a singular endpoint is not moved by Newton beyond its estimate's accuracy
         moved = max_norm(refined - x0) / (1 + max_norm(x0)) > 1e-4

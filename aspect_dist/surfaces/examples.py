@@ -47,6 +47,16 @@ SURFACES = {
                 "island at the top lies within a hyperbolic annulus between two closed parabolic curves, the "
                 "rest is convex, and the flecnodal curve runs within about 0.01 of the outer parabolic curve: "
                 "the paper's Fig. 4d"),
+    "generic-quartic": ("x**4 + 1.1*y**4 + 0.9*z**4 + 0.3*x**2*y**2 + 0.2*y**2*z**2 + 0.25*x**2*z**2 + 0.1*x**3*y"
+                        " - 0.15*y*z**3 + 0.12*x*y*z**2 + 0.3*x**3 - 0.2*y**2*z + 0.1*x*y*z - 2*x**2 - 1.5*y**2"
+                        " + 0.5*z**2 + 0.3*x*z + 0.1*y - 1", None,
+                        "a quartic with arbitrary coefficients and no symmetry, about 3.2 long (x), 2.5 wide and 2.4 "
+                        "high, waisted by -2 x^2 - 1.5 y^2: its leading form is definite (at least 0.36 on the unit "
+                        "sphere) and not a power of x^2 + y^2 + z^2, so unlike the other quartics it meets the plane "
+                        "at infinity transversally and is smooth there, and the classical counts of a generic quartic "
+                        "hold: a parabolic curve of degree 4d(d - 2) = 32 (the complete intersection of degrees 4 and "
+                        "8, of genus 129) with 2*32 + 2*129 - 2 = 20 d (d - 2)^2 = 320 critical points of a generic "
+                        "linear form"),
 }
 
 
