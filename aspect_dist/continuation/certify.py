@@ -19,7 +19,11 @@ import numpy as np
 from .evaluation import CompiledSystem
 
 UNIT = np.finfo(float).eps / 2
-RADII = (1e-10, 1e-8, 1e-6)   # box half-widths tried, relative to 1 + |y|
+# box half-widths tried, relative to 1 + |y|, half a decade apart: the box must be wide enough
+# for the rounding of the residual, times |J^-1|, and narrow enough for the Jacobian's variation
+# over it, times |J^-1|, to contract; at a critical point of condition 2e6 on a generic quartic's
+# parabolic curve only 1e-9 to 3e-9 does both (a ladder of whole decades skipped it)
+RADII = tuple(10.0 ** np.arange(-10, -5.75, 0.5))
 
 
 def _gamma(k) -> np.ndarray:
