@@ -78,8 +78,10 @@ class CriticalMonodromy:
         paths: paths tracked, by step: ``seeds``, ``loops``, ``trace`` (the legs to the pencil's
             points), ``target``.
         lost: the paths of each step that ended at infinity or failed.
+        seeds_lost: witness points that reached the base by neither of two ways (their
+            components may then have no seed: the trace test does not see a component missing).
         loops: loops made.
-        regular_at_target: the distinct regular critical points of ``X_sweep`` (after
+        regular_at_target: ``(k, m)`` the distinct regular critical points of ``X_sweep`` (after
             :meth:`at_target`).
     """
 
@@ -105,6 +107,7 @@ class CriticalMonodromy:
         self.lost = dict.fromkeys(self.paths, 0)
         self.defect = np.inf
         self.regular_at_target = None
+        self.seeds_lost = 0
         self.tangents = self._tangents(witness.points)
         self.rho = self._complex(m)
         self.beta0 = self._typical(self.rho)
@@ -163,7 +166,15 @@ class CriticalMonodromy:
         """The witness points with their tangents, each moved along the pencil from the form it
         is a critical point of, ``β = ρ₀ · t``, to the base ``β₀``; one of each point reached."""
         starts = np.array([self.parameters(b) for b in self.tangents @ self.rho])
-        moved = self.move(np.hstack([X, self.tangents]), starts, self.parameters(self.beta0), "seeds")
+        points = np.hstack([X, self.tangents])
+        moved = self.move(points, starts, self.parameters(self.beta0), "seeds")
+        lost = ~np.isfinite(moved).all(axis=1)
+        if lost.any():          # once more, by another way: through a random point of the pencil
+            via = self.parameters(self._typical(self.rho))
+            again = self.move(self.move(points[lost], starts[lost], via, "seeds"), via, self.parameters(self.beta0),
+                              "seeds")
+            moved[lost] = again
+            self.seeds_lost = int((~np.isfinite(again).all(axis=1)).sum())
         return _distinct(moved[np.isfinite(moved).all(axis=1)])
 
     def _new(self, Y: np.ndarray) -> np.ndarray:
@@ -219,14 +230,14 @@ class CriticalMonodromy:
 
     def at_target(self) -> np.ndarray:
         """The critical points of ``X_sweep``: the base points moved to ``t_sweep = 0``, the
-        finite ends ``(k, m)`` (complex), regular or not; ``regular_at_target`` counts the
+        finite ends ``(k, m)`` (complex), regular or not; ``regular_at_target`` holds the
         regular ones.  A path that ends at infinity is a critical point of the generic form
         that ``X_sweep`` does not have."""
         target = self.parameters(0.0, rho=np.eye(self.m)[self.sweep])
         results = self._track(self.base, self.parameters(self.beta0), target, "target") if len(self.base) else []
         ends = [r for r in results if r.return_code.is_success]
         regular = np.array([r.solution for r in ends if not r.return_code.is_singular]).reshape(-1, 2 * self.m)
-        self.regular_at_target = len(_distinct(regular))
+        self.regular_at_target = _distinct(regular)[:, :self.m]
         return _distinct(np.array([r.solution for r in ends]).reshape(-1, 2 * self.m))[:, :self.m]
 
 

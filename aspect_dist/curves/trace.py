@@ -6,7 +6,8 @@ The curve ``Γ: P(X) = 0`` in ``R^(n+1)`` is swept along one coordinate ``X0`` i
    ``a · v = 1`` with ``J = ∂P/∂(X1..Xn)`` and extra unknowns ``v`` — App. C's ``det J = 0``
    without expanding the determinant.  Solved from a total-degree start, or, when the
    variables fall into groups, from the multihomogeneous start of the groups and ``v`` — or,
-   with ``critical="monodromy"``, from the witness set by monodromy (:mod:`.monodromy`) — or,
+   with ``critical="monodromy"``, from the witness set by monodromy (:mod:`.monodromy`, also
+   run where paths of the start system's solve failed, to prove the points complete) — or,
    with ``critical="sampled"``, from evenly spaced slices and the marches between them
    (:meth:`CurveTracer.sampled_critical_points`), without that system's start paths.
 2. *Box points*: ``Γ`` meets each face ``X_j = lo_j`` or ``hi_j`` (of the variables whose faces

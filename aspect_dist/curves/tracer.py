@@ -112,29 +112,47 @@ class CurveTracer:
 
     def critical_points(self) -> np.ndarray:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1), every
-        solution of the critical system from a start system; their complex count is kept."""
+        solution of the critical system from a start system; their complex count is kept.
+        Where paths of that solve failed, the points are also found by monodromy
+        (:meth:`monodromy_critical_points`), whose trace test then proves the joined set
+        complete (but for the curve's singular points, see :mod:`.monodromy`)."""
         system, vs = self.critical_system()
         result = self._solve(system, tracker_options=CURVE_TRACKING, **self._start(extra=vs))
-        self.critical_exact = result.n_failed == 0
-        self.critical_paths = result.n_paths
-        self.complex_critical = len(distinct_rows(result.solutions(only_nonsingular=True)[:, :self.system.n_variables]))
-        return _real_points(result.solutions()[:, :self.system.n_variables], self.lo, self.hi)
+        n = self.system.n_variables
+        found = result.solutions()[:, :n]
+        regular = result.solutions(only_nonsingular=True)[:, :n]
+        if result.n_failed:
+            more, more_regular = self._by_monodromy()
+            found, regular = np.concatenate([found, more]), np.concatenate([regular, more_regular])
+        else:
+            self.critical_exact = True
+        self.critical_paths += result.n_paths
+        self.complex_critical = len(distinct_rows(regular))
+        return _real_points(distinct_rows(found), self.lo, self.hi)
 
     def monodromy_critical_points(self) -> np.ndarray:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1), by
         monodromy from the witness set of the sweep variable's group (:mod:`.monodromy`): as
         many paths as there are critical points, times the loops, not a start system's count."""
+        found, regular = self._by_monodromy()
+        self.complex_critical = len(regular)
+        return _real_points(found, self.lo, self.hi)
+
+    def _by_monodromy(self) -> tuple[np.ndarray, np.ndarray]:
+        """The critical points by monodromy, all and the regular ones (complex); whether they
+        are proved complete goes to ``critical_exact``, the run to ``monodromy``."""
         M = CriticalMonodromy(self.expressions, self.system.variables, self.sweep, self.witness(self.sweep),
                               executor=self.executor, seed=self.seed)
         found = M.at_target()
         self.monodromy = {"loops": M.loops, "generic_critical_points": len(M.base), "trace_defect": M.defect,
-                          "complete": M.complete, "paths_by_step": dict(M.paths), "lost_by_step": dict(M.lost)}
-        self.critical_exact = M.complete and M.lost["target"] == 0 and self.witness(self.sweep).complete
-        self.critical_paths = sum(M.paths.values())
-        self.complex_critical = M.regular_at_target
+                          "complete": M.complete, "seeds_lost": M.seeds_lost, "paths_by_step": dict(M.paths),
+                          "lost_by_step": dict(M.lost)}
+        self.critical_exact = (M.complete and M.seeds_lost == 0 and M.lost["target"] == 0
+                               and self.witness(self.sweep).complete)
         with self._count:
-            self.solve_paths += self.critical_paths
-        return _real_points(found, self.lo, self.hi)
+            self.critical_paths += sum(M.paths.values())
+            self.solve_paths += sum(M.paths.values())
+        return found, M.regular_at_target
 
     def certify(self, points: np.ndarray, j: int | None = None, c: float | None = None) -> np.ndarray:
         """Which real ``points`` are certified (:mod:`aspect_dist.continuation.certify`): as zeros of the curve's

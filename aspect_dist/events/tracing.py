@@ -379,7 +379,8 @@ def completeness(stats: dict, critical: str) -> dict:
     """The ``completeness`` block of ``events.json`` and ``aspect_graph.json`` from the
     :func:`visual_events` ``stats``: how the critical points were found; whether every trace
     is proved complete — its sections moved from witness sets that passed the trace test
-    (:mod:`aspect_dist.curves.witness`), and its critical system solved with no path lost; how many points
+    (:mod:`aspect_dist.curves.witness`), and its critical system solved with no path lost or
+    its critical points proved complete by monodromy (:mod:`aspect_dist.curves.monodromy`); how many points
     were certified (:mod:`aspect_dist.continuation.certify`) and how many not; and the same per event curve, with its
     witness sets (degree, paths, trace test) and the points left uncertified."""
     curves = {name: {k: st[k] for k in ("critical", "critical_points", "complex_critical_points",

@@ -30,7 +30,7 @@ def test_a_smooth_quartic_of_genus_one_has_eight_critical_points(seed):
         M = _monodromy(QUADRICS, ex, seed)
         found = M.at_target()
     assert M.complete and M.defect < TRACE_TOL and len(M.base) == 8
-    assert len(found) == 8 and M.regular_at_target == 8
+    assert len(found) == 8 and len(M.regular_at_target) == 8
     assert sum(M.lost.values()) == 0
     curve = ad.PolynomialSystem(QUADRICS, variables=[x, y, z]).compile()
     assert np.abs(curve.evaluate(found)[0]).max() < 1e-10
