@@ -106,10 +106,11 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         critical: how the critical points are found: ``"exact"`` (or ``"solve"``) — every
             solution of the critical system (step 1) from a start system; ``"monodromy"`` —
             the same points from the witness set by monodromy (:mod:`.monodromy`), proved
-            complete by a trace test, in paths a multiple of their true number; ``"sampled"`` — from ``samples + 1`` evenly spaced
-            slices and :data:`~.tracer.SEED_SLICES` slices in each other variable of the sweep
-            variable's group (:meth:`CurveTracer.sampled_critical_points`), without the
-            critical system's start paths, missing only components narrower than
+            complete by a trace test, in paths a multiple of their true number;
+            ``"sampled"`` — from ``samples + 1`` evenly spaced slices and
+            :data:`~.tracer.SEED_SLICES` slices in each other variable of the sweep variable's
+            group (:meth:`CurveTracer.sampled_critical_points`), without the critical system's
+            start paths, missing only components narrower than
             ``1 / samples`` of the box in the sweep coordinate and ``1 / SEED_SLICES`` in each of
             those variables.
         executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.continuation.solve`; every

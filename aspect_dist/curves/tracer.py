@@ -78,8 +78,8 @@ class CurveTracer:
         self._count = threading.Lock()
         self._critical = self._critical_compiled = None
         self._critical_lock = threading.RLock()
-        self.critical_exact = False     # critical points from the critical system, no path lost
-        self.critical_paths = 0         # paths of that solve
+        self.critical_exact = False     # critical points complete: no path lost, or proved by monodromy
+        self.critical_paths = 0         # paths of that step
         self.complex_critical = None    # its distinct finite regular solutions, complex included
         self.monodromy = None           # how the monodromy solve went, where it was used
         self.certified = 0
