@@ -1,4 +1,4 @@
-"""The critical points of a curve by monodromy: as many paths as the curve has critical points.
+"""The critical points of a curve by monodromy: paths that grow with their true number, not a bound.
 
 App. C's critical points of the sweep coordinate ``X_s`` on ``Γ: P(X) = 0`` (``n`` equations in
 ``m = n + 1`` unknowns) are the points where a tangent vector ``t`` of ``Γ`` has ``t_s = 0``.
@@ -37,8 +37,10 @@ in ``P^m × C^m`` (``X`` compactified, ``t`` not) to ``β`` is finite for generi
 trace is a polynomial, of degree one because the ``t`` coordinates grow at most linearly with
 ``β``.  The sum of the ``X`` coordinates would not do: a critical point runs to infinity
 wherever ``c`` vanishes on an asymptotic direction of ``Γ``, while its ``t`` stays finite.  The
-fibres at a loop's three vertices are exactly what the test needs, so a loop that every known
-point went round without a failure tests them for free.
+test moves every base point to two more points ``β₀ + s₁, β₀ + s₂`` of the pencil (two paths per
+point, each tracked once) and is taken after every chunk of a loop.  (Loops confined to the
+pencil would give those fibres for free, but they permute far fewer points: measured on a
+generic quartic's parabolic curve, 4 to 71 of 320 against about 2/3 for generic triangles.)
 
 **What it does not find.**  At a singular point ``p`` of ``Γ`` the null space of ``J`` has
 dimension two, and ``{p} ×`` (that null space, ``a · t = 1``) is a line in ``Z``: a component of
