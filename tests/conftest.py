@@ -4,13 +4,10 @@ graphs) and the skip of the ``mpi`` tests where ``mpiexec`` is missing."""
 from __future__ import annotations
 
 import collections
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-
-from helpers import DATA, find_tool, free_port, stop
+from helpers import DATA, find_tool, start_cluster, stop
 
 
 def pytest_configure(config):
@@ -46,14 +43,7 @@ def dask_cluster():
     ``(address, scheduler process, worker processes)`` and stops them by process id."""
     from distributed import Client
 
-    port = free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
-                                  "--port", str(port), "--no-dashboard"], **quiet)
-    workers = [subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
-                                 "--nthreads", "1", "--no-dashboard", "--name", f"worker-{i}"], **quiet)
-               for i in range(2)]
+    address, scheduler, workers = start_cluster(2)
     try:
         with Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=60)

@@ -65,6 +65,20 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def start_cluster(n_workers: int):
+    """``dask scheduler`` and ``n_workers`` ``dask worker`` processes on 127.0.0.1, started and
+    not waited for: ``(address, scheduler process, worker processes)``; stop them with :func:`stop`."""
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
+                                  "--port", str(port), "--no-dashboard"], **quiet)
+    workers = [subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
+                                 "--nthreads", "1", "--no-dashboard", "--name", f"worker-{i}"], **quiet)
+               for i in range(n_workers)]
+    return address, scheduler, workers
+
+
 def stop(processes) -> None:
     """Stop processes by their ids: SIGTERM, then SIGKILL for any still running after 20 s."""
     for p in processes:

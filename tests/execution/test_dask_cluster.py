@@ -152,15 +152,9 @@ def test_a_worker_killed_between_two_solves_of_a_trace(dask_cluster):
 
 @pytest.mark.dask
 def test_the_scheduler_killed_mid_run_is_one_error_line(tmp_path):
-    from helpers import free_port, stop
+    from helpers import start_cluster, stop
 
-    port = free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
-                                  "--port", str(port), "--no-dashboard"], **quiet)
-    worker = subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
-                               "--nthreads", "1", "--no-dashboard"], **quiet)
+    address, scheduler, (worker,) = start_cluster(1)
     checkpoint = tmp_path / "c7.ckpt"
     try:
         solver = subprocess.Popen([sys.executable, "-m", "aspect_dist", "solve", "cyclic7", "--backend", "dask",
@@ -180,15 +174,9 @@ def test_the_scheduler_killed_mid_run_is_one_error_line(tmp_path):
 def test_a_command_started_with_its_cluster_waits_for_the_first_worker(tmp_path):
     """The scheduler, its worker and the command start together: the command connects before
     the worker has joined, and waits for it rather than finding no workers."""
-    from helpers import free_port, stop
+    from helpers import start_cluster, stop
 
-    port = free_port()
-    address = f"tcp://127.0.0.1:{port}"
-    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",
-                                  "--port", str(port), "--no-dashboard"], **quiet)
-    worker = subprocess.Popen([sys.executable, "-m", "dask", "worker", address, "--nworkers", "1",
-                               "--nthreads", "1", "--no-dashboard"], **quiet)
+    address, scheduler, (worker,) = start_cluster(1)
     try:
         proc = subprocess.run([sys.executable, "-m", "aspect_dist", "solve", "noon3", "--backend", "dask",
                                "--scheduler", address, "--json", str(tmp_path / "n3.json")],
