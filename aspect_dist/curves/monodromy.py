@@ -58,7 +58,14 @@ import sympy
 from ..continuation.polynomial import PolynomialSystem
 from ..continuation.result import clusters
 from ..continuation.solve import SolvePlan, track_all
-from .witness import CURVE_TRACKING, SAME_TOL, TRACE_TOL, WitnessSet, trace_defect
+from .witness import (
+    CURVE_TRACKING,
+    SAME_TOL,
+    TRACE_TOL,
+    WitnessSet,
+    distinct_rows,
+    trace_defect,
+)
 
 MAX_LOOPS = 40          # loops at most
 STALLED_LOOPS = 5       # loops in a row that bring no new point: give up
@@ -125,13 +132,13 @@ class CriticalMonodromy:
         T = np.array([np.linalg.svd(Jk)[2][-1].conj() for Jk in J]).reshape(len(X), self.m)
         return T / (T @ self.a)[:, None]
 
-    def _typical(self, rho: np.ndarray, width: float = LOOP_WIDTH) -> complex:
+    def _typical(self, rho: np.ndarray) -> complex:
         """A random ``β`` for the form ``ρ`` about the mean of its values ``ρ · t`` at the witness
-        points, ``width`` times their spread away: a hyperplane far from them would put every
-        critical point near infinity."""
+        points, :data:`LOOP_WIDTH` times their spread away: a hyperplane far from them would put
+        every critical point near infinity."""
         values = self.tangents @ rho
         spread = float(np.std(values)) if len(values) > 1 else 1.0
-        return complex(np.mean(values)) + width * max(spread, 1e-3) * complex(*self.rng.normal(size=2))
+        return complex(np.mean(values)) + LOOP_WIDTH * max(spread, 1e-3) * complex(*self.rng.normal(size=2))
 
     def parameters(self, beta: complex, rho=None) -> np.ndarray:
         """The parameter vector ``(ρ, β)`` (``ρ = ρ₀`` unless given)."""
@@ -177,11 +184,11 @@ class CriticalMonodromy:
                               "seeds")
             moved[lost] = again
             self.seeds_lost = int((~np.isfinite(again).all(axis=1)).sum())
-        return _distinct(moved[np.isfinite(moved).all(axis=1)])
+        return distinct_rows(moved[np.isfinite(moved).all(axis=1)])
 
     def _new(self, Y: np.ndarray) -> np.ndarray:
         """The rows of ``Y`` (finite ones) that are not base points yet, one of each."""
-        Y = _distinct(Y[np.isfinite(Y).all(axis=1)])
+        Y = distinct_rows(Y[np.isfinite(Y).all(axis=1)])
         if not len(Y) or not len(self.base):
             return Y
         known = {i for g in clusters(np.vstack([self.base, Y]), SAME_TOL) if min(g) < len(self.base) for i in g}
@@ -239,9 +246,5 @@ class CriticalMonodromy:
         results = self._track(self.base, self.parameters(self.beta0), target, "target") if len(self.base) else []
         ends = [r for r in results if r.return_code.is_success]
         regular = np.array([r.solution for r in ends if not r.return_code.is_singular]).reshape(-1, 2 * self.m)
-        self.regular_at_target = _distinct(regular)[:, :self.m]
-        return _distinct(np.array([r.solution for r in ends]).reshape(-1, 2 * self.m))[:, :self.m]
-
-
-def _distinct(Y: np.ndarray) -> np.ndarray:
-    return Y[[g[0] for g in clusters(Y, SAME_TOL)]] if len(Y) else Y
+        self.regular_at_target = distinct_rows(regular)[:, :self.m]
+        return distinct_rows(np.array([r.solution for r in ends]).reshape(-1, 2 * self.m))[:, :self.m]
