@@ -9,22 +9,42 @@ from scipy import ndimage
 from aspect_dist.graph.aspects import image_basis
 from aspect_dist.surfaces.rays import RayCaster
 
+FINEST = 1e-8     # the finest spacing of a graded grid, over the box diagonal
+GRADING = 40      # lines on either side of a focus point, per axis
 
-def raster_mask(surface, view, pixels: int = 200):
-    """The object's image seen along ``view`` on a ``pixels``-square grid over the box:
-    ``(inside (pixels, pixels) bool, coordinates u (pixels,), basis (2, 3), centre (3,))``, pixel
-    ``[i, j]`` at ``centre + u[i] basis[0] + u[j] basis[1]``."""
+
+def raster_mask(surface, view, pixels: int = 200, focus=None, along=None):
+    """The object's image seen along ``view`` on a grid of ``pixels`` lines a side over the box:
+    ``(inside (n1, n2) bool, coordinates u (n1,), basis (2, 3), centre (3,))``, pixel ``[i, j]``
+    at ``centre + u[i] basis[0] + v[j] basis[1]``.  The grid is square (``v = u``) unless
+    ``focus`` gives points ``(m, 3)`` near which features may be far smaller than a pixel
+    (views close to an event curve): then lines are added, on both axes, at distances growing
+    geometrically from :data:`FINEST` of the diagonal to a pixel on either side of each focus
+    point's image, and ``v`` is returned too: ``(inside, (u, v), basis, centre)``.  Labelling
+    pixels by grid adjacency needs no uniform spacing, only a grid that resolves the features."""
     V = np.asarray(view, dtype=float)
     V = V / np.linalg.norm(V)
     basis = image_basis(V)
+    if along is not None:
+        a = np.asarray(along, dtype=float) @ basis.T
+        a /= np.linalg.norm(a)
+        basis = np.array([a @ basis, np.cross(V, a @ basis)])
     lo, hi = surface.box
     radius = 0.5 * float(np.linalg.norm(hi - lo))
     centre = 0.5 * (lo + hi)
     u = np.linspace(-radius, radius, pixels)
-    a, b = np.meshgrid(u, u, indexing="ij")
+    axes = [u, u]
+    if focus is not None:
+        F = (np.asarray(focus, dtype=float).reshape(-1, 3) - centre) @ basis.T
+        steps = np.geomspace(FINEST * 2 * radius, u[1] - u[0], GRADING)
+        axes = [np.unique(np.concatenate([u, *(c + s * steps for c in F[:, k] for s in (-1, 1))]))
+                for k in range(2)]
+        axes = [a[np.abs(a) <= radius] for a in axes]
+    a, b = np.meshgrid(*axes, indexing="ij")
     X = centre + a.reshape(-1, 1) * basis[0] + b.reshape(-1, 1) * basis[1]
     inside = ~np.isnan(RayCaster(surface).roots(X, V)).all(axis=1)
-    return inside.reshape(pixels, pixels), u, basis, centre
+    inside = inside.reshape(len(axes[0]), len(axes[1]))
+    return (inside, u, basis, centre) if focus is None else (inside, tuple(axes), basis, centre)
 
 
 def hole_pixels(inside: np.ndarray) -> np.ndarray:
@@ -35,15 +55,17 @@ def hole_pixels(inside: np.ndarray) -> np.ndarray:
     return (background > 0) & ~np.isin(background, border)
 
 
-def raster_topology(surface, view, pixels: int = 200) -> tuple[int, int]:
-    """``(components, holes)`` of the image of ``surface`` seen along ``view``."""
-    inside = raster_mask(surface, view, pixels)[0]
-    _, components = ndimage.label(inside, structure=np.ones((3, 3), dtype=bool))
-    _, holes = ndimage.label(hole_pixels(inside))
+def raster_topology(surface, view, pixels: int = 200, focus=None, along=None) -> tuple[int, int]:
+    """``(components, holes)`` of the image of ``surface`` seen along ``view`` (``focus`` and
+    ``along``: as for :func:`raster_mask`).  Hole pixels touching at a corner belong to one hole, as in
+    :meth:`ParametricRaster.topology`: a hole that ends in a cusp of the contour narrows below
+    any pixel at its tip, most of all on a graded grid, whose cells near a focus point are
+    long and thin."""
+    inside = raster_mask(surface, view, pixels, focus, along)[0]
+    eight = np.ones((3, 3), dtype=bool)
+    _, components = ndimage.label(inside, structure=eight)
+    _, holes = ndimage.label(hole_pixels(inside), structure=eight)
     return components, holes
-
-
-
 
 
 def _nodes(patch, axis: int, spacing: float) -> np.ndarray:

@@ -38,8 +38,13 @@ from ..continuation.execution import run_on
 from ..continuation.polynomial import PolynomialSystem
 from ..errors import InvalidInputError
 from .curve_graph import CurveGraph
-from .tracer import MERGE_TOL, CurveTracer
+from .tracer import CurveTracer
 
+# breakpoints closer than this (relative) are one slice.  Distinct critical points can be far
+# closer in the sweep coordinate than in space: a contour generator seen from 0.01° off an
+# event has pairs 5e-7 of the box apart in it and 2e-3 apart in space, and a slice through
+# both would lose the branches between them.
+BREAK_TOL = 1e-9
 TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
 SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
 CRITICAL_MODES = ("exact", "solve", "monodromy", "sampled")   # "solve" is "exact"'s earlier name
@@ -62,7 +67,7 @@ def _with_critical(X: np.ndarray, c: float, critical: np.ndarray, sweep: int, lo
     parameter homotopy ends only to about the square root of the precision, or loses (two at
     once, where a symmetry puts two critical points on one slice), while the critical point
     itself is known (and certified where it is regular)."""
-    on = critical[np.abs(critical[:, sweep] - c) < MERGE_TOL * (hi[sweep] - lo[sweep])]
+    on = critical[np.abs(critical[:, sweep] - c) < BREAK_TOL * (hi[sweep] - lo[sweep])]
     if not len(on):
         return X
     size = float(np.abs(hi - lo).max())
@@ -163,7 +168,7 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         tracer.certify(found)
         breaks = np.concatenate([found[:, sweep], boundary[:, sweep], [lo[sweep], hi[sweep]]])
         breaks = np.unique(np.round(breaks, 12))
-        breaks = breaks[np.concatenate([[True], np.diff(breaks) > MERGE_TOL * (hi[sweep] - lo[sweep])])]
+        breaks = breaks[np.concatenate([[True], np.diff(breaks) > BREAK_TOL * (hi[sweep] - lo[sweep])])]
         mids = (breaks[:-1] + breaks[1:]) / 2
         at = tracer.slices(np.concatenate([breaks, mids]))
         at_breaks = [_with_critical(X, c, found, sweep, lo, hi) for c, X in zip(breaks, at[:len(breaks)])]

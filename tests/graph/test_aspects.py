@@ -47,10 +47,10 @@ def test_torus_aspects(torus, latitude, transparent, opaque, holes):
     assert aspect_at(torus, view_at(latitude, 2.1), opaque=True).key == hidden.key
 
 
-def test_a_view_across_the_sweep_coordinate(torus):
-    """Seen along a view orthogonal to x, the coordinate the contour is swept along, each cusp
-    (where the contour's tangent is V) is an extremum of x, so a node of the trace: the aspect is
-    the one seen at any other longitude, not one with a cusp counted twice or a crossing at it."""
+def test_a_view_across_a_coordinate_axis(torus):
+    """Seen along a view orthogonal to x, the aspect is the one seen at any other longitude, not
+    one with a cusp counted twice or a crossing at it (when the contour was swept along x, each
+    cusp, where the contour's tangent is V, was an extremum of x, so a node of the trace)."""
     for latitude in (40, -40, 15):
         across = aspect_at(torus, view_at(latitude, -np.pi / 2), opaque=True)
         assert across.key == aspect_at(torus, view_at(latitude, 0.3), opaque=True).key
@@ -97,11 +97,58 @@ def test_bad_views(torus, view, message):
 
 
 def test_a_slice_through_two_critical_points_at_once():
-    # seen from 20° off its axis, the peanut's contour generator has two critical points of x
-    # at x = ±0.72 on one slice each (mirror images in z): the slices' double roots there were
-    # lost, and the march that reached them found no slice point; the certified critical
+    # seen from 20° off its axis, the peanut's contour generator swept along x has two critical
+    # points at x = ±0.72 on one slice each (mirror images in z): the slices' double roots there
+    # were lost, and the march that reached them found no slice point; the certified critical
     # points now stand in for them
     surface = example_surface("peanut")
     V = np.array([0.00439487, -0.33479027, -0.94228242])
     a = aspect_at(surface, V)
     assert (a.components, a.holes) == raster_topology(surface, V)
+
+
+def _tilted(V, towards, degrees: float) -> np.ndarray:
+    """``V`` turned by ``degrees`` towards the unit vector ``towards`` (orthogonal to it)."""
+    t = np.radians(degrees)
+    return np.cos(t) * np.asarray(V, dtype=float) + np.sin(t) * np.asarray(towards, dtype=float)
+
+
+def test_views_on_and_beside_the_dimpled_balls_boundary():
+    """The dimpled ball seen along the normal (0, 1, 0) of its mirror plane: the two halves of
+    its contour coincide in the image, and tangent crossing, beak-to-beak and swallowtail curves
+    pass through the view.  It is reported as on an event, with the aspects around it; 0.13°
+    away the aspects are those of the graph's regions there (one cusp and one T-junction towards
+    +x, none towards +z, two cusps towards -z), and the image is the raster's."""
+    surface = example_surface("dimpled")
+    on = aspect_at(surface, [0, 1, 0])
+    assert on.on_event is not None and "tangent_crossing" in on.on_event["events"]
+    beside = {}
+    for towards, expected in (([1, 0, 0], (1, 1)), ([0, 0, 1], (0, 0)), ([0, 0, -1], (2, 0))):
+        V = _tilted([0, 1, 0], towards, 0.13)
+        a = aspect_at(surface, V)
+        assert a.on_event is None
+        assert (a.cusps, a.t_junctions) == expected, f"towards {towards}"
+        assert (a.components, a.holes) == raster_topology(surface, V) == (1, 0)
+        beside[tuple(towards)] = a.key
+    sides = {s["key"] for s in on.on_event["sides"]}
+    assert {beside[(0, 0, 1)], beside[(0, 0, -1)]} <= sides
+    assert on.to_dict()["on_event"]["sides"]
+
+
+def counts_of(aspect: dict) -> tuple[int, int, int]:
+    return aspect["cusps"], aspect["t_junctions"], aspect["image"]["holes"]
+
+
+# The opaque torus's event latitudes have closed forms (see test_graph): the hole closes at the
+# tangent crossings of 30°, the swallowtails are at 45°.
+@pytest.mark.parametrize("latitude, kind, below, above", [
+    (30, "tangent_crossing", (2, 0, 0), (2, 2, 1)), (45, "swallowtail", (2, 2, 1), (0, 0, 1))])
+def test_torus_views_on_and_near_its_events(torus, latitude, kind, below, above):
+    """On the event latitude the view is reported on that event, with the two bands' aspects
+    beside it; 0.01° and 0.1° off it, on either side, the aspect is its band's."""
+    on = aspect_at(torus, view_at(latitude))
+    assert on.on_event["events"] == [kind]
+    assert sorted(counts_of(s) for s in on.on_event["sides"]) == sorted([below, above])
+    for offset in (-0.1, -0.01, 0.01, 0.1):
+        a = aspect_at(torus, view_at(latitude + offset))
+        assert a.on_event is None and counts_of(a.to_dict()) == (above if offset > 0 else below), f"{offset}°"
