@@ -430,12 +430,13 @@ def _separated(geometry: ContourGeometry, pieces: list, basis: np.ndarray, verti
     return pieces, unresolved
 
 
-def _crossings(images: list[np.ndarray], ends: list[list[int]], tol: float):
+def _crossings(images: list[np.ndarray], ends: list[list[int]], tol: float, cusps=frozenset()):
     """Proper crossings of the projected polylines: ``(piece a, segment i, s, piece b, segment j, t)``
-    with the crossing at ``A_i + s (A_{i+1} - A_i)``.  Two pieces that end at one vertex do not
-    cross beside it (one smooth branch through a joint; a cusp's two branches, tangent there
-    and apart as the power 3/2 of the distance): a crossing of theirs within :data:`NEAR_VERTEX`
-    segment lengths of it is their chords', and is skipped."""
+    with the crossing at ``A_i + s (A_{i+1} - A_i)``.  Two pieces that end at one vertex are not
+    crossed there (within ``tol``); the two branches of a cusp (one of the vertices ``cusps``),
+    tangent there and apart as the power 3/2 of the distance, do not cross beside it: a
+    crossing of theirs within :data:`NEAR_VERTEX` segment lengths of it is their chords', and
+    is skipped."""
     A, B, seg_piece, seg_index = _segments(images)
     if len(A) < 2:
         return []
@@ -454,8 +455,9 @@ def _crossings(images: list[np.ndarray], ends: list[list[int]], tol: float):
         if a == b and abs(int(ia) - int(ib)) <= 1:
             continue
         X = A[i[k]] + s[k] * d1[k]
-        reach = max(tol, NEAR_VERTEX * float(max(np.linalg.norm(d1[k]), np.linalg.norm(d2[k]))))
-        if any(np.linalg.norm(X - _end(images[a], ends[a], v)) < reach for v in set(ends[a]) & set(ends[b])):
+        reach = NEAR_VERTEX * float(max(np.linalg.norm(d1[k]), np.linalg.norm(d2[k])))
+        if any(np.linalg.norm(X - _end(images[a], ends[a], v)) < (reach if v in cusps else tol)
+               for v in set(ends[a]) & set(ends[b])):
             continue
         out.append((int(a), int(ia), float(s[k]), int(b), int(ib), float(t[k])))
     return out
@@ -609,7 +611,8 @@ def _aspect(surface, V: np.ndarray, opaque: bool, seed: int) -> tuple[Aspect, li
     images = [Q.points @ basis.T for Q in pieces]
     tol = 1e-9 * geometry.size
     cuts: dict[int, list] = {k: [] for k in range(len(pieces))}
-    for a, ia, s, b, ib, t in _crossings(images, [p.ends for p in pieces], tol):
+    cusps = {v for v, kind in vertices.items() if kind == "cusp"}
+    for a, ia, s, b, ib, t in _crossings(images, [p.ends for p in pieces], tol, cusps):
         vertex = len(vertices)
         vertices[vertex] = "crossing"
         cuts[a].append((ia + s, vertex))
