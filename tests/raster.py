@@ -21,7 +21,10 @@ def raster_mask(surface, view, pixels: int = 200, focus=None, along=None):
     (views close to an event curve): then lines are added, on both axes, at distances growing
     geometrically from :data:`FINEST` of the diagonal to a pixel on either side of each focus
     point's image, and ``v`` is returned too: ``(inside, (u, v), basis, centre)``.  Labelling
-    pixels by grid adjacency needs no uniform spacing, only a grid that resolves the features."""
+    pixels by grid adjacency needs no uniform spacing, only a grid that resolves the features.
+    ``along`` (a direction) turns the grid's first axis to its image, so that the graded lines
+    parallel to it resolve a sliver running that way all along (the thin hole between two
+    contour arcs beside their tangent crossing)."""
     V = np.asarray(view, dtype=float)
     V = V / np.linalg.norm(V)
     basis = image_basis(V)
@@ -57,10 +60,10 @@ def hole_pixels(inside: np.ndarray) -> np.ndarray:
 
 def raster_topology(surface, view, pixels: int = 200, focus=None, along=None) -> tuple[int, int]:
     """``(components, holes)`` of the image of ``surface`` seen along ``view`` (``focus`` and
-    ``along``: as for :func:`raster_mask`).  Hole pixels touching at a corner belong to one hole, as in
-    :meth:`ParametricRaster.topology`: a hole that ends in a cusp of the contour narrows below
-    any pixel at its tip, most of all on a graded grid, whose cells near a focus point are
-    long and thin."""
+    ``along``: as for :func:`raster_mask`).  Hole pixels touching at a corner belong to one
+    hole, as in :meth:`ParametricRaster.topology`: a hole that ends in a cusp of the contour
+    narrows below any pixel at its tip, most of all on a graded grid, whose cells near a
+    focus point are long and thin."""
     inside = raster_mask(surface, view, pixels, focus, along)[0]
     eight = np.ones((3, 3), dtype=bool)
     _, components = ndimage.label(inside, structure=eight)

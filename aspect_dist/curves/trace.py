@@ -42,7 +42,7 @@ from .tracer import CurveTracer
 
 # breakpoints closer than this (relative) are one slice.  Distinct critical points can be far
 # closer in the sweep coordinate than in space: a contour generator seen from 0.01° off an
-# event has pairs 5e-7 of the box apart in it and 2e-3 apart in space, and a slice through
+# event has pairs 5e-7 of the box apart in it and 2e-2 apart in space, and a slice through
 # both would lose the branches between them.
 BREAK_TOL = 1e-9
 TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
