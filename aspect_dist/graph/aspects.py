@@ -583,14 +583,15 @@ def aspect_at(surface, view, *, opaque: bool = True, seed: int = 0, check_events
         SolveError: the contour generator could not be traced (see :meth:`ContourGeometry.trace`).
     """
     V = unit_view(view)
-    aspect, events = _aspect(implicit_of(surface), V, opaque, seed)
+    solid = implicit_of(surface)
+    aspect, events = _aspect(solid, V, opaque, seed)
     if not events or not check_events:
         return aspect
     e1, e2 = image_basis(V)
     seen, along = {}, False
     for phi in RING_PHASE + 2 * np.pi * np.arange(RING) / RING:
         W = np.cos(RING_ANGLE) * V + np.sin(RING_ANGLE) * (np.cos(phi) * e1 + np.sin(phi) * e2)
-        side, on = _aspect(implicit_of(surface), W, opaque, seed)
+        side, on = _aspect(solid, W, opaque, seed)
         along |= bool(on)
         if not on:
             seen.setdefault(side.key, []).append(side)
@@ -634,24 +635,26 @@ def _aspect(surface, V: np.ndarray, opaque: bool, seed: int) -> tuple[Aspect, li
         junction_ids = [v for v, kind in vertices.items() if kind == "crossing" and incident.get(v, 0) == 3]
     else:
         junction_ids = [v for v, kind in vertices.items() if kind == "crossing"]
-    events = _degenerate(geometry, graph, vertices, arcs, arc_images, unresolved)
+    at = {}                   # each vertex's point and image point, from the arcs ending there
+    for (Q, ends), I in zip(arcs, arc_images):
+        at[ends[0]], at[ends[-1]] = (Q[0], I[0]), (Q[-1], I[-1])
+    events = _degenerate(geometry, graph, vertices, arcs, arc_images, at, unresolved)
     for v in junction_ids:
         vertices[v] = "junction"
     components, holes = _image_topology(geometry, basis, arcs, arc_images)
     drawn = [tuple(ends) for (_, ends), seen in zip(arcs, visible) if seen]
     counts = (len(cusp_ids), len(junction_ids), components, holes)
     key = _key(dict(vertices), drawn, counts)
-    location = {}
-    for (Q, ends), I in zip(arcs, arc_images):
-        location[ends[0]], location[ends[1]] = I[0], I[-1]
-    points = lambda ids: np.array([location[v] for v in ids]).reshape(-1, 2)
+    points = lambda ids: np.array([at[v][1] for v in ids]).reshape(-1, 2)
     aspect = Aspect(V, opaque, len(cusp_ids), len(junction_ids), components, holes, key, basis,
                     [I for I, seen in zip(arc_images, visible) if seen], points(cusp_ids), points(junction_ids))
     return aspect, events
 
 
-def _degenerate(geometry: ContourGeometry, graph, vertices: dict, arcs: list, images: list, unresolved: bool) -> list[str]:
-    """The events whose degeneracy the contour seen along ``V`` has, to within :data:`EVENT_TOL`
+def _degenerate(geometry: ContourGeometry, graph, vertices: dict, arcs: list, images: list, at: dict,
+                unresolved: bool) -> list[str]:
+    """The events whose degeneracy the contour seen along ``V`` has (``at``: each arc end's
+    vertex, its point and image point), to within :data:`EVENT_TOL`
     of the diagonal (:data:`CUSP_PAIR_TOL` for two cusps, which meet as the square root of the
     angle to the event) — hidden parts included; each kind once:
 
@@ -671,9 +674,6 @@ def _degenerate(geometry: ContourGeometry, graph, vertices: dict, arcs: list, im
     for n, node in enumerate(graph.nodes):
         if node.kind == "singular":
             kinds.append("lip" if degree[n] == 0 else "beak_to_beak")
-    at = {}
-    for (Q, ends), I in zip(arcs, images):
-        at[ends[0]], at[ends[-1]] = (Q[0], I[0]), (Q[-1], I[-1])
     cusps = [v for v, k in vertices.items() if k == "cusp" and v in at]
     for a, u in enumerate(cusps):
         for w in cusps[a + 1:]:
