@@ -31,7 +31,7 @@ _LAZY = {
     "trace_curve": "curves.trace", "ImplicitSurface": "surfaces.implicit", "SingularSurfaceError": "surfaces.implicit",
     "UnboundedSurfaceError": "surfaces.implicit", "ParametricSurface": "surfaces.parametric",
     "RationalSurface": "surfaces.rational", "example_surface": "surfaces.examples", "surface_names": "surfaces.examples",
-    "Aspect": "graph.aspects", "aspect_at": "graph.aspects", "aspects_at": "graph.aspects",
+    "Aspect": "graph.contour", "aspect_at": "graph.contour", "aspects_at": "graph.contour",
     "AspectGraph": "graph.aspect_graph", "Region": "graph.aspect_graph", "aspect_graph": "graph.aspect_graph",
     "VisualEvent": "events.tracing", "visual_events": "events.tracing",
     "Renderer": "pictures.render", "write_viewer": "pictures.viewer",

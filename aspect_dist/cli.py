@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -16,9 +17,17 @@ from pathlib import Path
 from .errors import AspectDistError, InvalidInputError
 
 EXIT_USAGE = 2
+EXIT_CHECKS = 1          # a graph was computed and written, but failed a check of what geometry forces
+# every float a user or a script prints, negative ones included (argparse alone takes "-5.2e-07"
+# for an option): the command line has no option that looks like a negative number
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message):
         self.exit(EXIT_USAGE, f"aspect-dist: error: {message}\n")
 
@@ -168,7 +177,7 @@ def load_surface(text: str, box=None, seed: int = 0):
             raise InvalidInputError(f"SURFACE: {text!r} must hold an object with an \"implicit\" polynomial or "
                                     "a \"parametric\" surface")
         return ImplicitSurface(spec["implicit"], box=box if box is not None else spec.get("box"),
-                               name=spec.get("name", path.stem), seed=seed)
+                               name=spec.get("name", path.stem), seed=seed, symmetries=spec.get("symmetries"))
     return ImplicitSurface(text, box=box, seed=seed)
 
 
@@ -201,7 +210,7 @@ def parametric_from_spec(spec: dict, name: str, seed: int, source: str):
         exprs.append(e)
     label = spec.get("name", name)
     if spec.get("domain") is None:
-        return RationalSurface(*exprs, name=label, seed=seed)
+        return RationalSurface(*exprs, name=label, seed=seed, symmetries=spec.get("symmetries"))
     return ParametricSurface(*exprs, spec["domain"], name=label, seed=seed)
 
 
@@ -355,20 +364,27 @@ def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
     written.append(regions_figure(graph, out / "regions.png"))
     written.append(aspects_figure(surface, graph, out / "aspects.png", executor=ex))
     written.append(write_viewer(graph, surface, out / "aspect_graph.html", executor=ex))
+    from .graph.checks import failures
+
     keys = {r.aspect.key for r in graph.regions}
     timings = ", ".join(f"{k} {v:.1f} s" for k, v in graph.timings.items())
+    names = ("parity", "catalogue", "symmetry", "visibility")
+    failed = [k for k in names if not graph.checks[k]["passed"]]
+    checks = f"checks FAILED ({', '.join(failed)})" if failed else f"checks passed ({', '.join(names)})"
     print(f"{surface.name} ({'opaque' if graph.opaque else 'transparent'}): {len(graph.regions)} regions, "
-          f"{len(keys)} distinct aspects, {len(graph.edges)} adjacencies in {time.perf_counter() - started:.1f} s "
-          f"({timings}); wrote {', '.join(str(p) for p in written)}")
+          f"{len(keys)} distinct aspects, {len(graph.edges)} adjacencies, {checks} in "
+          f"{time.perf_counter() - started:.1f} s ({timings}); wrote {', '.join(str(p) for p in written)}")
     c = graph.completeness
     if c is not None:
         print(f"critical points {c['critical_points']}, traces {'' if c['traces_proved_complete'] else 'not '}"
               f"proved complete, {c['certified_points']} points certified, {c['uncertified_points']} not")
-    return 0
+    for line in failures(graph.checks):
+        print(f"aspect-dist: check failed: {line}", file=sys.stderr)
+    return 0 if graph.checks["passed"] else EXIT_CHECKS
 
 
 def _aspect(args) -> int:
-    from .graph.aspects import aspect_at
+    from .graph.contour import aspect_at
 
     surface = load_surface(args.surface, None, args.seed)
     print(json.dumps(aspect_at(surface, args.view, opaque=not args.transparent, seed=args.seed).to_dict()))

@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from raster import raster_topology
 
 from aspect_dist.graph.aspect_graph import AspectGraph
-from aspect_dist.graph.aspects import aspect_at
+from aspect_dist.graph.contour import aspect_at
 from aspect_dist.surfaces.examples import example_surface, surface_names
 from aspect_dist.surfaces.implicit import XYZ, ImplicitSurface
 from aspect_dist.surfaces.rational import implicit_of

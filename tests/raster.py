@@ -1,13 +1,16 @@
-"""An independent count of the image's components and holes: the object ray-cast on a pixel grid
-and the pixel sets labelled with scipy.ndimage (no contour, no curve tracing involved)."""
+"""An independent count of an aspect from a ray-cast raster (no contour, no curve tracing
+involved): the image's components and holes, the pixel sets labelled with scipy.ndimage; and
+the visible cusps and T-junctions, the free ends and the junctions of the curves where the
+visible surface is discontinuous."""
 
 from __future__ import annotations
 
+import networkx as nx
 import numpy as np
 from scipy import ndimage
 
-from aspect_dist.graph.aspects import image_basis
-from aspect_dist.surfaces.rays import RayCaster
+from aspect_dist.graph.contour import image_basis
+from aspect_dist.surfaces.rays import RayCaster, polynomial_roots
 
 FINEST = 1e-8     # the finest spacing of a graded grid, over the box diagonal
 GRADING = 40      # lines on either side of a focus point, per axis
@@ -69,6 +72,256 @@ def raster_topology(surface, view, pixels: int = 200, focus=None, along=None) ->
     _, components = ndimage.label(inside, structure=eight)
     _, holes = ndimage.label(hole_pixels(inside), structure=eight)
     return components, holes
+
+
+SPUR = 3          # cells: a discontinuity's branch or piece this short is the raster's noise
+GAP = 2.0         # cells: a free end this close to another part of the discontinuities ends on it
+ZOOM = 8          # the refined grid's lines per pixel near an end or a branch point
+ZOOM_REACH = 3    # pixels around an end or a branch point where the grid is refined
+JUMP = 0.1        # cells: a discontinuity's curve has a jump of the depth seen above this somewhere
+JUMP_LOW = 0.01   # cells: a smaller jump is none (a cusp's tip)
+SUBSAMPLES = 15   # lines of sight cast between two neighbours that pass near a fold
+
+
+def raster_counts(surface, view, pixels: int = 200, focus=None) -> tuple[int, int, int, int]:
+    """``(cusps, T-junctions, components, holes)`` seen along ``view`` on a ray-cast raster.
+
+    Every pixel's line of sight meets the surface at its real roots ``t_0 < t_1 < …`` (the
+    first is what is seen).  Between two neighbouring pixels the roots move a little, and a
+    pair of them appears where the line crosses the image of the contour (the line grazes the
+    surface there).  The surface seen is continuous between the two unless the pair is the
+    first two roots of one of them: the roots of the other then continue its third root, not
+    its first.  The edges between pixels where the seen surface is discontinuous (or meets the
+    background) form the visible contour on the grid's dual; a visible arc ends freely at a
+    cusp (where the sheets it separates join, and the depth's jump fades) and on another arc at
+    a T-junction.  So the
+    cusps are the free ends of those curves and the junctions their branch points (counted by
+    degree − 2), after dropping branches and pieces shorter than :data:`SPUR` cells; an arc
+    that passes behind another stops within a cell of it on the grid, so an end within
+    :data:`GAP` cells of another part of the curves is a junction too.
+
+    The grid has ``pixels`` lines across the image's extent, then lines :data:`ZOOM` times
+    denser within :data:`ZOOM_REACH` pixels of every end and branch point found on it, and of
+    the image points ``focus`` ``(m, 2)`` (``X @ image_basis(view).T``, as an
+    :class:`~aspect_dist.graph.contour.Aspect`'s points are: where features may lie closer
+    than a pixel, a cusp beside a T-junction), denser again near spots closer to each other
+    (:func:`_refined`), and the curves are found again on that grid (a rectilinear grid of any
+    spacing is a grid graph all the same)."""
+    G, R = visible_contour(surface, view, pixels, focus)[:2]
+    ends = [n for n, d in G.degree() if d == 1]
+    on_another = [_ends_on_another(G, n) for n in ends]
+    branching = sum(max(d - 2, 0) for _, d in G.degree())
+    inside = ~np.isnan(R[:, :, 0])
+    eight = np.ones((3, 3), dtype=bool)
+    components = ndimage.label(inside, structure=eight)[1]
+    holes = ndimage.label(hole_pixels(inside), structure=eight)[1]
+    return len(ends) - sum(on_another), branching + sum(on_another), components, holes
+
+
+def visible_contour(surface, view, pixels: int = 200, focus=None):
+    """The graph of the visible contour on the raster of :func:`raster_counts`, the roots of
+    its lines of sight ``(n1, n2, d)`` and its lines ``(u, v)`` (corner ``(p, q)`` of the
+    graph lies between lines ``p, p + 1`` and ``q, q + 1``)."""
+    V = np.asarray(view, dtype=float)
+    V = V / np.linalg.norm(V)
+    basis = image_basis(V)
+    caster = RayCaster(surface)
+    lo, hi = surface.box
+    centre = 0.5 * (lo + hi)
+    radius = 0.5 * float(np.linalg.norm(hi - lo))
+    coarse = np.linspace(-radius, radius, 64)
+    hit = ~np.isnan(_roots(caster, centre, basis, V, coarse, coarse, 0.0)[0][:, :, 0])
+    step = coarse[1] - coarse[0]
+    extent = [(coarse[hit.any(axis=1 - k)].min() - 2 * step, coarse[hit.any(axis=1 - k)].max() + 2 * step)
+              for k in range(2)]
+    h = max(b - a for a, b in extent) / pixels
+    axes = [np.arange(a, b + h / 2, h) for a, b in extent]
+    spots = [] if focus is None else list(np.asarray(focus, dtype=float).reshape(-1, 2) - centre @ basis.T)
+    near = np.sqrt(h * 2 * radius)
+    cast = lambda points: _cast(caster, centre, basis, V, points, near)[0]
+    R, fold = _roots(caster, centre, basis, V, *axes, near)
+    G = _discontinuities(R, fold, axes, h, cast)
+    spots += [np.array([axes[0][p] + h / 2, axes[1][q] + h / 2]) for (p, q), d in G.degree() if d != 2]
+    if spots:
+        axes = [_refined(axes[k], [c[k] for c in spots], h, _spacings(spots, h)) for k in range(2)]
+        R, fold = _roots(caster, centre, basis, V, *axes, near)
+        G = _discontinuities(R, fold, axes, h, cast)
+    return G, R, axes, centre @ basis.T
+
+
+def _spacings(spots: list, h: float) -> np.ndarray:
+    """The finest scale each spot needs: the distance to the nearest other spot, at most ``h``
+    (a cusp 1e-4 from a T-junction beside a swallowtail)."""
+    P = np.array(spots)
+    d = np.linalg.norm(P[:, None] - P[None], axis=2)
+    d[d == 0] = np.inf
+    return np.minimum(d.min(axis=1), h)
+
+
+def _refined(lines: np.ndarray, centres: list, h: float, scales: np.ndarray) -> np.ndarray:
+    """``lines`` with, around each centre, lines :data:`ZOOM` times denser than ``h`` within
+    :data:`ZOOM_REACH` pixels, then :data:`ZOOM` times denser again within as many of those
+    cells, down to the centre's scale (lines closer than a hundredth of the finest step
+    merged)."""
+    out = [lines]
+    finest = h / ZOOM
+    for c, scale in zip(centres, scales):
+        step = h / ZOOM
+        while True:
+            k = np.arange(-ZOOM_REACH * ZOOM, ZOOM_REACH * ZOOM + 1)
+            out.append(lines[0] + (np.round((c - lines[0]) / step) + k) * step)
+            finest = min(finest, step)
+            if step <= scale / ZOOM:
+                break
+            step /= ZOOM
+    merged = np.sort(np.concatenate(out))
+    merged = merged[(merged >= lines[0]) & (merged <= lines[-1])]
+    return merged[np.r_[True, np.diff(merged) > 0.01 * finest]]
+
+
+def _roots(caster, centre, basis, V, u, v, near: float):
+    """``(len(u), len(v), d)`` the sorted real roots of the lines of sight through the grid, and
+    whether each passes near a fold (:func:`_cast`)."""
+    a, b = np.meshgrid(u, v, indexing="ij")
+    R, fold = _cast(caster, centre, basis, V, np.stack([a.reshape(-1), b.reshape(-1)], axis=1), near)
+    return R.reshape(len(u), len(v), -1), fold.reshape(len(u), len(v))
+
+
+def _cast(caster, centre, basis, V, points: np.ndarray, near: float):
+    """``(K, d)`` the sorted real roots of the lines of sight through the image points
+    ``(K, 2)``, and ``(K,)`` whether two of their complex roots lie within ``near`` of each
+    other near the real axis (the line passes near a fold, where two real roots meet: those
+    of a fold just crossed are a pair of complex roots close to each other)."""
+    X = centre + points @ basis
+    R = caster.roots(X, V)
+    r = polynomial_roots(caster.coefficients(X, np.broadcast_to(V, X.shape)))
+    close = np.abs(r[:, :, None] - r[:, None, :]) < near
+    close &= (np.abs(r.imag) < near)[:, :, None] & ~np.eye(r.shape[1], dtype=bool)
+    return R, close.any(axis=(1, 2))
+
+
+def _discontinuities(R: np.ndarray, fold: np.ndarray, axes, h: float, cast) -> nx.Graph:
+    """The graph of the cell edges where the surface seen is discontinuous, on the corners of
+    the grid of roots ``R`` (corner ``(p, q)`` lies between the lines of sight ``(p, q)``,
+    ``(p + 1, q)``, ``(p, q + 1)``, ``(p + 1, q + 1)``; ``axes`` the lines, ``h`` the pixel): a jump of the depth
+    seen above :data:`JUMP_LOW` of the cell's width, on a curve whose jump exceeds :data:`JUMP` somewhere
+    (towards a cusp's tip the jump fades to 0, and where the three first roots are closer
+    than the grid can tell which sheet continues which, it flickers about any threshold);
+    pruned (:func:`_prune`), and with two free ends within :data:`GAP` cells of each other
+    joined (one curve, broken where its jump came near the threshold)."""
+    across = _jumps(R, fold, 0, axes, cast)       # between lines (i, j) and (i + 1, j)
+    along = _jumps(R, fold, 1, axes, cast)        # between lines (i, j) and (i, j + 1)
+    across = across / np.diff(axes[0])[:, None]       # in cells: the grid is finer near the spots
+    along = along / np.diff(axes[1])[None, :]
+    G = nx.Graph()
+    for i, j in zip(*(k.tolist() for k in np.nonzero(across[:, 1:-1] > JUMP_LOW))):
+        G.add_edge((i, j), (i, j + 1), jump=across[i, j + 1])
+    for i, j in zip(*(k.tolist() for k in np.nonzero(along[1:-1, :] > JUMP_LOW))):
+        G.add_edge((i, j), (i + 1, j), jump=along[i + 1, j])
+    for c in list(nx.connected_components(G)):
+        if max(d for _, _, d in G.subgraph(c).edges(data="jump")) <= JUMP:
+            G.remove_nodes_from(c)
+    G = _loops_closed(G)
+    _prune(G)
+    ends = [n for n, d in G.degree() if d == 1]
+    for k, e in enumerate(ends):          # a curve broken where its jump dipped below the threshold
+        for f in ends[k + 1:]:
+            if (e[0] - f[0]) ** 2 + (e[1] - f[1]) ** 2 <= GAP ** 2 and G.degree(e) == G.degree(f) == 1 and \
+                    f not in nx.single_source_shortest_path_length(G, e, cutoff=int(2 * GAP) + 1):
+                G.add_edge(e, f)
+    return G
+
+
+def _ends_on_another(G: nx.Graph, end) -> bool:
+    """Whether the free end ``end`` lies within :data:`GAP` cells of a corner of the curves
+    that is not on its own stretch (the corners within ``2 GAP + 1`` steps along it)."""
+    own = set(nx.single_source_shortest_path_length(G, end, cutoff=int(2 * GAP) + 1))
+    p, q = end
+    reach = int(np.ceil(GAP))
+    return any((p + i, q + j) in G and (p + i, q + j) not in own
+               for i in range(-reach, reach + 1) for j in range(-reach, reach + 1) if i * i + j * j <= GAP * GAP)
+
+
+def _jumps(R: np.ndarray, fold: np.ndarray, axis: int, axes, cast) -> np.ndarray:
+    """How far the surface seen jumps between neighbouring lines of sight along ``axis`` of the
+    grid of sorted roots ``R`` (NaN padded, the last axis; ``axes`` the grid's lines; the result
+    has one fewer along ``axis``) — :func:`_jump` of the two, or, where both have as many
+    roots and one passes near a fold (``fold``), the largest :func:`_jump` between
+    :data:`SUBSAMPLES` lines of sight cast between them: a thin wedge of the contour between
+    two lines (both its folds crossed at once, as towards a cusp's tip, or along a shallow
+    fold) changes the layer seen with no change in the number of roots."""
+    A = R[:-1] if axis == 0 else R[:, :-1]
+    B = R[1:] if axis == 0 else R[:, 1:]
+    out = _jump(A, B)
+    near = (fold[:-1] | fold[1:]) if axis == 0 else (fold[:, :-1] | fold[:, 1:])
+    na, nb = (~np.isnan(A)).sum(axis=-1), (~np.isnan(B)).sum(axis=-1)
+    pairs = np.argwhere(near & (na == nb) & (na > 0))
+    if len(pairs):
+        f = np.linspace(0, 1, SUBSAMPLES + 2)
+        start = np.stack([axes[0][pairs[:, 0]], axes[1][pairs[:, 1]]], axis=1)
+        end = start.copy()
+        end[:, axis] = axes[axis][pairs[:, axis] + 1]
+        points = start[:, None, :] + f[None, :, None] * (end - start)[:, None, :]
+        S = cast(points.reshape(-1, 2)).reshape(len(pairs), len(f), -1)
+        out[tuple(pairs.T)] = np.maximum(out[tuple(pairs.T)], _jump(S[:, :-1], S[:, 1:]).max(axis=1))
+    return out
+
+
+def _jump(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """How far the surface seen jumps between lines of sight with the sorted roots ``A`` and
+    ``B`` (NaN padded, the last axis): infinite where one meets the object and the other not;
+    where one has more roots and the other's first root is nearer its third than its first
+    (the pair of its first two roots has vanished: a fold seen is crossed), the change of the
+    first root; else 0."""
+    na, nb = (~np.isnan(A)).sum(axis=-1), (~np.isnan(B)).sum(axis=-1)
+    more = np.where((na > nb)[..., None], A, B)
+    fewer = np.where((na > nb)[..., None], B, A)
+    differ = (na != nb) & (na > 0) & (nb > 0) & (np.maximum(na, nb) >= 3)
+    third = np.abs(more[..., min(2, more.shape[-1] - 1)] - fewer[..., 0])
+    first = np.abs(more[..., 0] - fewer[..., 0])
+    out = np.where(differ & (third < first), first, 0.0)
+    return np.where((na == 0) != (nb == 0), np.inf, out)
+
+
+def _loops_closed(G: nx.Graph) -> nx.Graph:
+    """``G`` with each cycle of at most ``2 SPUR + 2`` edges through a branch point made one
+    node: where an arc meets another at a shallow angle their cells touch more than once."""
+    merge = {}
+    for b in [n for n, d in G.degree() if d >= 3]:
+        for cycle in nx.minimum_cycle_basis(nx.ego_graph(G, b, radius=SPUR + 1)):
+            if len(cycle) <= 2 * SPUR + 2:
+                root = merge.get(cycle[0], cycle[0])
+                for n in cycle:
+                    merge[n] = root
+    if not merge:
+        return G
+    H = nx.Graph()
+    H.add_nodes_from(merge.get(n, n) for n in G.nodes)
+    H.add_edges_from((merge.get(u, u), merge.get(v, v)) for u, v in G.edges if merge.get(u, u) != merge.get(v, v))
+    return H
+
+
+def _prune(G: nx.Graph) -> None:
+    """Drop the branches of ``G`` that end freely within :data:`SPUR` edges of a branch point,
+    and the components of at most :data:`SPUR` edges (noise where the roots are ambiguous: a
+    cusp's tip, where three roots meet)."""
+    for c in [c for c in nx.connected_components(G) if G.subgraph(c).number_of_edges() <= SPUR]:
+        G.remove_nodes_from(c)
+    changed = True
+    while changed:
+        changed = False
+        for end in [n for n, d in G.degree() if d == 1]:
+            if end not in G or G.degree(end) != 1:
+                continue
+            walk = [end]
+            while len(walk) <= SPUR + 1 and G.degree(walk[-1]) <= 2:
+                step = [m for m in G.neighbors(walk[-1]) if m not in walk]
+                if not step:
+                    break
+                walk.append(step[0])
+            if len(walk) <= SPUR + 1 and G.degree(walk[-1]) >= 3:
+                G.remove_nodes_from(walk[:-1])
+                changed = True
 
 
 def _nodes(patch, axis: int, spacing: float) -> np.ndarray:

@@ -80,12 +80,12 @@ def test_every_stage_is_a_folder_of_the_package():
 
 
 @pytest.mark.parametrize("module, line, expected", [
-    ("continuation/solve.py", "from ..graph.aspects import Aspect",
-     "aspect_dist.continuation.solve imports aspect_dist.graph.aspects"),
+    ("continuation/solve.py", "from ..graph.contour import Aspect",
+     "aspect_dist.continuation.solve imports aspect_dist.graph.contour"),
     ("surfaces/rays.py", "from ..events import equations", "aspect_dist.surfaces.rays imports aspect_dist.events"),
     ("events/tracing.py", "import aspect_dist.cli", "aspect_dist.events.tracing imports aspect_dist.cli"),
     ("curves/tracer.py", "from .. import solve", "aspect_dist.curves.tracer imports aspect_dist"),
-    ("graph/aspects.py", "from workers import BACKENDS", "aspect_dist.graph.aspects imports workers"),
+    ("graph/contour/aspect.py", "from workers import BACKENDS", "aspect_dist.graph.contour.aspect imports workers"),
     ("errors.py", "from .continuation import plain", "aspect_dist.errors imports aspect_dist.continuation"),
 ])
 def test_a_planted_upward_import_is_found(tmp_path, module, line, expected):

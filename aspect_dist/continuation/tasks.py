@@ -3,7 +3,7 @@
 A task names its kind and the module that defines it — tracking the paths of a solve or of a
 sweep of parameter homotopies (:data:`aspect_dist.continuation.solve.TRACK`), marching curve
 branches (:data:`aspect_dist.curves.marching.MARCH`), the aspects of views
-(:data:`aspect_dist.graph.aspects.ASPECT`), pictures of a surface
+(:data:`aspect_dist.graph.contour.tasks.ASPECT`), pictures of a surface
 (:data:`aspect_dist.pictures.render.PICTURE`).  :func:`task_kind` imports that module the first
 time a task of the kind runs here, and the kind registers itself (:class:`~.execution.TaskKind`);
 adding a kind touches neither this module nor the executors, which only move bytes.

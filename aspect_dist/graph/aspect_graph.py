@@ -7,7 +7,9 @@
    (:mod:`.occlusion`, Sect. 3.2);
 3. the decomposition of the view sphere by those curves into maximal regions, with a sample
    view in each and the adjacencies labelled by event (:mod:`.sphere`, Sect. 3.3);
-4. the aspect of each region, at its sample view (:mod:`.aspects`, Sect. 3.4), one task per region.
+4. the aspect of each region, at its sample view (:mod:`.contour`, Sect. 3.4), one task per region;
+5. the checks of what geometry forces on the result (:mod:`.checks`: parity, the catalogue of
+   events across every adjacency, the surface's symmetries, the visibility's own casts).
 
 An :class:`AspectGraph` is written as the contract's ``aspect_graph.json`` (which also carries
 the boundary curves and seed the regions were built from, so that :meth:`AspectGraph.locate`
@@ -27,7 +29,8 @@ import numpy as np
 from ..continuation.execution import run_on
 from ..continuation.plain import read_json
 from ..errors import InvalidInputError
-from .aspects import Aspect, aspects_at, unit_view
+from .checks import check_graph
+from .contour import Aspect, aspects_at, unit_view
 
 
 @dataclass
@@ -58,16 +61,19 @@ class AspectGraph:
         completeness: how complete and how certified the traces were
             (:func:`~aspect_dist.events.tracing.completeness`), or None where the events came
             from elsewhere without it.
+        checks: what geometry forces on the graph, checked (:func:`~aspect_dist.graph.checks.check_graph`),
+            or None for a graph written before the checks.
     """
 
     def __init__(self, surface: dict, opaque: bool, regions, edges, events, boundaries, seed: int, timings=None,
-                 completeness=None):
+                 completeness=None, checks=None):
         self.surface, self.opaque = surface, opaque
         self.completeness = completeness
         self.regions, self.edges, self.events = regions, edges, events
         self.boundaries, self.seed = boundaries, seed
         self.timings = timings or {}
         self._cells = None
+        self.checks = checks
 
     def locate(self, view) -> int:
         """The id of the region containing the viewing direction ``view``.
@@ -79,12 +85,17 @@ class AspectGraph:
 
     def locate_many(self, views: np.ndarray) -> np.ndarray:
         """``(K,)`` the ids of the regions containing the unit directions ``views`` ``(K, 3)``."""
+        return self.cells().locate_many(views)
+
+    def cells(self):
+        """The :class:`~aspect_dist.graph.sphere.SphereCells` of the regions (rebuilt from the
+        boundaries and the seed for a graph read back from disk)."""
         if self._cells is None:
             from .sphere import decompose_sphere
 
             self._cells = decompose_sphere([b for b, _ in self.boundaries], [k for _, k in self.boundaries],
                                            seed=self.seed)
-        return self._cells.locate_many(views)
+        return self._cells
 
     # -- export -------------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -97,7 +108,8 @@ class AspectGraph:
                            for e in events],
                 "boundaries": [{"event": k, "view_curve": np.asarray(b).tolist()} for b, k in self.boundaries],
                 "seed": self.seed, "timings": self.timings,
-                **({} if self.completeness is None else {"completeness": self.completeness})}
+                **({} if self.completeness is None else {"completeness": self.completeness}),
+                **({} if self.checks is None else {"checks": self.checks})}
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), allow_nan=False)
@@ -137,7 +149,7 @@ class AspectGraph:
             boundaries = [(np.array(b["view_curve"], dtype=float).reshape(-1, 3), str(b["event"]))
                           for b in d["boundaries"]]
             return cls(d["surface"], bool(d["opaque"]), regions, edges, d["events"], boundaries, int(d["seed"]),
-                       d.get("timings"), d.get("completeness"))
+                       d.get("timings"), d.get("completeness"), d.get("checks"))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise InvalidInputError(f"graph: {str(path)!r} is not an aspect graph written by aspect-dist "
                                     f"(missing or malformed {exc})") from None
@@ -220,9 +232,13 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
         say(f"aspects: {len(aspects)} regions, {len({a.key for a in aspects})} distinct aspects "
             f"in {timings['aspects']:.1f} s")
         regions = [Region(r.id, r.sample_view, float(r.area), a) for r, a in zip(cells.regions, aspects)]
+        started = time.perf_counter()
         graph = AspectGraph(surface.to_dict(), bool(opaque), regions, list(cells.edges), found, boundaries, seed,
                             timings, complete)
         graph._cells = cells
+        graph.checks = check_graph(graph)
+        timings["checks"] = time.perf_counter() - started
+        say(f"checks: {'passed' if graph.checks['passed'] else 'FAILED'} in {timings['checks']:.2f} s")
         return graph
 
     return run_on(work, executor, backend, workers, scheduler)

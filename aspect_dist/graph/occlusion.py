@@ -6,7 +6,8 @@ ray-tracing test per piece decides it.  The test is exact: a contact point ``X``
 along ``V`` is hidden when ``F(X + tV)`` has a real root ``t < 0`` (surface between ``X`` and the
 camera), other than the event's own contact points (for a tangent crossing, ``X_1`` hides
 nothing of ``X_2``'s event: the two contacts are the event).  A piece is kept when every contact
-point is visible at its middle vertex.
+point is visible at its middle vertex; every vertex is tested, and a curve is also cut between
+two whose test differs (where the curve that explains it was not traced).
 
 Pieces are extended past their cut points by a small overshoot, so that in the cell
 decomposition a kept piece surely reaches the curve it stopped at (its other side is a dangling
@@ -116,20 +117,22 @@ def visible_contacts(rays: RayCaster, size: float, contacts: list[np.ndarray], V
     (rows), except for being hidden by the event's own contact points."""
     ok = np.ones(len(V), dtype=bool)
     for X in contacts:
-        own = [np.einsum("ki,ki->k", Y - X, V) for Y in contacts]      # 0 for X itself
-        for k, t in enumerate(rays.hits(X, V)):
-            for o in own:
-                t = t[np.abs(t - o[k]) > OWN_TOL * size]        # a contact is a multiple root
-            if (t < 0).any():
-                ok[k] = False
+        t = rays.roots(X, V)
+        for Y in contacts:              # a contact, X's own included, is a multiple root there
+            own = np.einsum("ki,ki->k", Y - X, V)
+            t = np.where(np.abs(t - own[:, None]) > OWN_TOL * size, t, np.nan)
+        ok &= ~(t < 0).any(axis=1)
     return ok
 
 
 def occlusion_pieces(surface, events, curves=None):
     """The visible pieces of the events' view curves: ``[(event index, polyline), ...]``.
 
-    ``curves`` are the view curves to cut (default the events' own); a piece is tested at the
-    traced vertex nearest to its middle (a point of ``Ω``, not an interpolation).
+    ``curves`` are the view curves to cut (default the events' own).  Every traced vertex of a
+    curve (a point of ``Ω``, not an interpolation) is tested; a curve is cut where it meets
+    another and also between two vertices where the test changes (where the curve that makes
+    it change, a contour passing over the contact point, was not traced), and a piece is kept
+    when its contact points are visible at its vertex nearest to its middle.
     """
     curves = [e.view_curve for e in events] if curves is None else curves
     rays = RayCaster(surface)
@@ -137,9 +140,10 @@ def occlusion_pieces(surface, events, curves=None):
     size = float(np.linalg.norm(hi - lo))
     out = []
     for n, (event, cuts) in enumerate(zip(events, cut_points(curves))):
+        seen = visible_contacts(rays, size, event.contact_curves, event.view_curve)
+        cuts = list(cuts) + [k + 0.5 for k in np.flatnonzero(seen[1:] != seen[:-1])]
         for a, b, P in _pieces(event.view_curve, cuts):
             k = int(np.clip(round(0.5 * (a + b)), np.ceil(a), np.floor(b)))
-            contacts = [C[k:k + 1] for C in event.contact_curves]
-            if visible_contacts(rays, size, contacts, event.view_curve[k:k + 1])[0]:
+            if seen[k]:
                 out.append((n, P))
     return out

@@ -354,9 +354,9 @@ def distinct_aspects(graph) -> list[tuple[int, list[int]]]:
 
 
 def region_aspect(surface, graph, region):
-    """The region's :class:`~aspect_dist.graph.aspects.Aspect` with its drawing (recomputed at the
+    """The region's :class:`~aspect_dist.graph.contour.Aspect` with its drawing (recomputed at the
     sample view when the graph was read back from disk, which keeps only the counts)."""
-    from ..graph.aspects import Aspect, aspect_at
+    from ..graph.contour import Aspect, aspect_at
 
     if isinstance(region.aspect, Aspect):
         return region.aspect

@@ -9,7 +9,7 @@ mask of the pixels hit is the object's image exactly, up to the pixel size.
 The camera frame has ``right × up = -V`` (towards the viewer), so that a picture is what a camera
 looking along ``V`` sees, not its mirror image, and ``up`` is the direction closest to ``+z`` (to
 ``+y`` when looking along ``±z``).  Points, and the aspects' image coordinates in the axes
-:func:`~aspect_dist.graph.aspects.image_basis`, map to the picture's coordinates with
+:func:`~aspect_dist.graph.contour.image_basis`, map to the picture's coordinates with
 :meth:`Picture.screen` and :meth:`Picture.from_image_basis`.
 
 :func:`pictures_at` draws many views as tasks of kind ``"picture"`` on an executor (the
@@ -24,7 +24,7 @@ import numpy as np
 import sympy
 
 from ..continuation.execution import Batch, TaskKind, run_on
-from ..graph.aspects import HIDDEN_TOL, unit_view
+from ..graph.contour import unit_view
 from ..surfaces.implicit import XYZ
 from ..surfaces.rational import implicit_of
 from ..surfaces.rays import RayCaster, within
@@ -33,6 +33,7 @@ from .view_maps import LIGHT, frame_about
 AMBIENT, DIFFUSE, SPECULAR, SHININESS = 0.25, 0.65, 0.3, 30.0
 MATERIAL = np.array([0.80, 0.72, 0.58])
 BACKGROUND = np.array([1.0, 1.0, 1.0])
+HIDDEN_TOL = 1e-6            # ray parameters below -HIDDEN_TOL * diagonal hide a surface point
 MARGIN = 0.06           # blank border of a fitted picture, over its width
 
 
@@ -66,7 +67,7 @@ class Picture:
 
     def from_image_basis(self, I: np.ndarray, basis: np.ndarray) -> np.ndarray:
         """``(K, 2)`` picture coordinates of image points ``I`` ``(K, 2)`` given in the axes ``basis``
-        ``(2, 3)`` orthogonal to the view (an :class:`~aspect_dist.graph.aspects.Aspect`'s)."""
+        ``(2, 3)`` orthogonal to the view (an :class:`~aspect_dist.graph.contour.Aspect`'s)."""
         return np.asarray(I, float).reshape(-1, 2) @ (basis @ self.frame.T)
 
 
@@ -148,7 +149,7 @@ class Renderer:
 
     def visible(self, view, X: np.ndarray) -> np.ndarray:
         """Whether each surface point of ``X`` ``(K, 3)`` is seen along ``view``: no surface
-        between it and the camera (the aspects' test, :data:`~aspect_dist.graph.aspects.HIDDEN_TOL`)."""
+        between it and the camera (:data:`HIDDEN_TOL`)."""
         V = unit_view(view)
         X = np.asarray(X, float).reshape(-1, 3)
         return ~(self._in_box(X, V, self.rays.roots(X, V)) < -HIDDEN_TOL * self.size).any(axis=1)

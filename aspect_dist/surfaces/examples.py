@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from ..errors import InvalidInputError
 
-# Built-in surfaces: name -> (F(x, y, z), box or None (proved bounded), description)
+# Built-in surfaces: name -> (F(x, y, z), box or None (proved bounded), description); their
+# symmetries, proved when the surface is built, are in SYMMETRIES
 SURFACES = {
     "ellipsoid": ("x**2 + y**2/4 + z**2/9 - 1", None, "the ellipsoid with semi-axes 1, 2, 3: convex, no event"),
     "torus": ("(x**2 + y**2 + z**2 + 3)**2 - 16*(x**2 + y**2)", None,
@@ -87,6 +88,25 @@ RATIONAL_SURFACES = {
 }
 
 
+MIRROR_X, MIRROR_Y, MIRROR_Z = ({"mirror": [int(i == k) for i in range(3)]} for k in range(3))
+AXIS_Z = {"axis": [0, 0, 1]}
+# name -> symmetries (see aspect_dist.surfaces.symmetry); a surface of revolution's axis brings
+# the mirrors through it
+SYMMETRIES = {
+    "ellipsoid": [MIRROR_X, MIRROR_Y, MIRROR_Z],
+    "torus": [AXIS_Z, MIRROR_Z],
+    "peanut": [AXIS_Z, MIRROR_Z],
+    "tilted-peanut": [{"axis": [2, 3, 6]}, {"mirror": [2, 3, 6]}],
+    "menn": [MIRROR_Y],
+    "bean": [MIRROR_Y],
+    "squash": [MIRROR_X],
+    "dimpled": [MIRROR_Y],
+    "generic-quartic": [],
+    "torus-rational": [AXIS_Z, MIRROR_Z],
+    "cyclide": [MIRROR_Y, MIRROR_Z],
+}
+
+
 def surface_names() -> list[str]:
     """Names of the built-in surfaces."""
     return sorted([*SURFACES, *RATIONAL_SURFACES])
@@ -99,8 +119,8 @@ def example_surface(name: str, seed: int = 0):
     from .rational import RationalSurface
 
     if name in RATIONAL_SURFACES:
-        return RationalSurface(*RATIONAL_SURFACES[name][0], name=name, seed=seed)
+        return RationalSurface(*RATIONAL_SURFACES[name][0], name=name, seed=seed, symmetries=SYMMETRIES[name])
     if name not in SURFACES:
         raise InvalidInputError(f"surface: unknown example {name!r}; built-in: {', '.join(surface_names())}")
     F, box, _ = SURFACES[name]
-    return ImplicitSurface(F, box=box, name=name, seed=seed)
+    return ImplicitSurface(F, box=box, name=name, seed=seed, symmetries=SYMMETRIES[name])

@@ -46,6 +46,7 @@ from ..continuation.polynomial import PolynomialSystem, parse_polynomial
 from ..continuation.solve import solve
 from ..curves.trace import parse_box
 from ..errors import InvalidInputError, SystemFormatError
+from .symmetry import parse_symmetries
 
 XYZ = sympy.symbols("x y z")
 REAL_TOL = 1e-6          # relative imaginary part under which a solution is a real point
@@ -135,11 +136,14 @@ class ImplicitSurface:
             required when the surface is not proved bounded (a paraboloid, a local patch).
         name: a label for reports.
         seed: seeds the checks' solves.
+        symmetries: the surface's symmetries, ``[{"mirror": [a, b, c]} | {"axis": [a, b, c]}, ...]``
+            (see :mod:`~aspect_dist.surfaces.symmetry`), each proved on ``F``.
 
     Raises:
         SystemFormatError: ``F`` is not a polynomial in ``x, y, z``.
-        InvalidInputError: ``F`` has degree below 2, the box is malformed, or (no box, the leading
-            form not definite) ``F = 0`` has no real point.
+        InvalidInputError: ``F`` has degree below 2, the box is malformed, a declared symmetry
+            is malformed or not one of ``F``'s, or (no box, the leading form not definite)
+            ``F = 0`` has no real point.
         SingularSurfaceError: ``F = ∇F = 0`` at a real point (in the box, when one is given).
         UnboundedSurfaceError: no box, and ``F = 0`` is unbounded or not proved bounded (see the
             module's description; the message says which).
@@ -148,7 +152,7 @@ class ImplicitSurface:
     kind = "implicit"
     variables = XYZ
 
-    def __init__(self, F, *, box=None, name: str | None = None, seed: int = 0, _checked=None):
+    def __init__(self, F, *, box=None, name: str | None = None, seed: int = 0, symmetries=None, _checked=None):
         expr = _expression(F, "surface")
         extra = expr.free_symbols - set(XYZ)
         if extra:
@@ -168,7 +172,9 @@ class ImplicitSurface:
         self.hessian = [[sympy.diff(g, v) for v in XYZ] for g in self.gradient]
         if _checked is not None:           # rebuilt from to_dict(): checked when first built
             self.bounded, self.box = _checked["bounded"], parse_box(_checked["box"], 3)
+            self.symmetries = list(_checked.get("symmetries", []))
             return
+        self.symmetries = parse_symmetries(symmetries, self.F, XYZ)
         self._check_smooth(box)
         self.bounded = box is None         # proved bounded (else only the box is studied)
         self.box = parse_box(box, 3) if box is not None else self._bounding_box()
@@ -308,7 +314,8 @@ class ImplicitSurface:
     # -- description --------------------------------------------------------------------------
     def to_dict(self) -> dict:
         return {"kind": self.kind, "equation": str(self.F), "name": self.name, "degree": self.degree,
-                "box": [self.box[0].tolist(), self.box[1].tolist()], "bounded": self.bounded}
+                "box": [self.box[0].tolist(), self.box[1].tolist()], "bounded": self.bounded,
+                "symmetries": self.symmetries}
 
     def __repr__(self) -> str:
         return f"ImplicitSurface({self.name!r}, degree {self.degree})"

@@ -67,10 +67,13 @@ class RationalSurface:
         X, Y, Z: rational functions of ``u, v`` (sympy or strings).
         name: a label for reports.
         seed: seeds the checks.
+        symmetries: the solid's symmetries, proved on its implicit equation (as for
+            :class:`ImplicitSurface`).
 
     Attributes:
         charts: ``(label, ParametricSurface)`` for the four charts (see the module's description).
         solid: the :class:`ImplicitSurface` ``F = 0`` of the same points.
+        symmetries: the solid's.
 
     Raises:
         SystemFormatError: a coordinate is not a rational function of ``u, v``.
@@ -83,7 +86,7 @@ class RationalSurface:
     kind = "rational"
     variables = UV
 
-    def __init__(self, X, Y, Z, *, name: str | None = None, seed: int = 0, _solid=None):
+    def __init__(self, X, Y, Z, *, name: str | None = None, seed: int = 0, symmetries=None, _solid=None):
         self.expressions = [sympy.nsimplify(sympy.together(_expression(c, f"surface: coordinate {k}")), rational=True)
                             for k, c in zip("XYZ", (X, Y, Z))]
         self.name = name or "rational surface"
@@ -113,12 +116,13 @@ class RationalSurface:
         else:
             F = implicit_equation(self.charts[0][1])
             try:
-                self.solid = ImplicitSurface(F, name=self.name, seed=seed)
+                self.solid = ImplicitSurface(F, name=self.name, seed=seed, symmetries=symmetries)
             except SingularSurfaceError as exc:
                 raise SingularSurfaceError(f"surface: the implicit equation {F} = 0 of the parametrization is "
                                            f"singular ({str(exc).removeprefix('surface: ')})") from None
             self._check_image()
         self.box, self.bounded = self.solid.box, True
+        self.symmetries = self.solid.symmetries
 
     # -- the image covers F = 0 -------------------------------------------------------------
     def pull_back(self, points: np.ndarray):

@@ -56,29 +56,41 @@ class RayCaster:
         padded with NaN: ``roots[:, 0]`` is where a ray along ``+V`` first meets the surface
         (NaN where it misses)."""
         X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
-        C = self.coefficients(X, V)
-        K, m = C.shape
-        out = np.full((K, max(m - 1, 0)), np.nan)
-        # the leading coefficient may vanish (a line along an asymptotic direction at infinity):
-        # the degree is that of the highest coefficient above round-off
-        scale = np.maximum(np.abs(C).max(axis=1), 1e-300)
-        significant = np.abs(C[:, 1:]) > 1e-13 * scale[:, None]
-        degree = np.where(significant.any(axis=1), m - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
-        for d in np.unique(degree):
-            rows = np.flatnonzero(degree == d)
-            if d == 0:
-                continue
-            lead = C[rows, d]
-            companion = np.zeros((len(rows), d, d))
-            companion[:, 0, :] = -C[rows, d - 1::-1][:, :d] / lead[:, None]
-            if d > 1:
-                companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
-            r = np.linalg.eigvals(companion)
-            t = np.where(np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r)), r.real, np.nan)
-            if self._box is not None:
-                t = within(X[rows], V[rows], t, self._box)
-            out[rows, :d] = np.sort(t, axis=1)
+        r = polynomial_roots(self.coefficients(X, V))
+        t = np.where(np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r)), r.real, np.nan)
+        return np.sort(self.in_box(X, V, t), axis=1)
+
+    def in_box(self, X: np.ndarray, V: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """The parameters ``t`` ``(K, m)`` of points on the lines ``X + tV``, NaN where the point
+        lies outside a bounded surface's box (round-off of a nearly vanishing leading
+        coefficient, not a hit)."""
+        return t if self._box is None else within(X, V, t, self._box)
+
+
+def polynomial_roots(C: np.ndarray) -> np.ndarray:
+    """``(K, m - 1)`` the complex roots of ``Σ_k C[i, k] t^k``, row by row, padded with NaN.
+    The leading coefficient may vanish (a line along an asymptotic direction at infinity): a
+    row's degree is that of its highest coefficient above round-off.  The roots of many rows
+    are the eigenvalues of their companion matrices, in one batched call per degree."""
+    C = np.atleast_2d(np.asarray(C, float))
+    K, m = C.shape
+    out = np.full((K, max(m - 1, 0)), np.nan, dtype=complex)
+    if m < 2:
         return out
+    scale = np.maximum(np.abs(C).max(axis=1), 1e-300)
+    significant = np.abs(C[:, 1:]) > 1e-13 * scale[:, None]
+    degree = np.where(significant.any(axis=1), m - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
+    for d in np.unique(degree):
+        rows = np.flatnonzero(degree == d)
+        if d == 0:
+            continue
+        lead = C[rows, d]
+        companion = np.zeros((len(rows), d, d))
+        companion[:, 0, :] = -C[rows, d - 1::-1][:, :d] / lead[:, None]
+        if d > 1:
+            companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
+        out[rows, :d] = np.linalg.eigvals(companion)
+    return out
 
 
 _CASTERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from aspect_dist import InvalidInputError
-from aspect_dist.graph.aspects import aspect_at, aspects_at
+from aspect_dist.graph.contour import aspect_at, aspects_at
 from aspect_dist.surfaces.examples import example_surface
 
-from raster import raster_topology
+from raster import raster_counts, raster_topology
 
 
 def view_at(latitude_deg: float, longitude: float = 0.3) -> np.ndarray:
@@ -43,6 +43,9 @@ def test_torus_aspects(torus, latitude, transparent, opaque, holes):
     assert (hidden.cusps, hidden.t_junctions) == opaque
     assert (seen.components, seen.holes) == (hidden.components, hidden.holes) == (1, holes)
     assert raster_topology(torus, V) == (1, holes)
+    assert raster_counts(torus, V, focus=np.vstack([hidden.cusp_points, hidden.junction_points])) == \
+        (*opaque, 1, holes)
+    assert hidden.visibility["checked"] == hidden.visibility["arcs"] and hidden.visibility["disagreements"] == 0
     # the key sees the difference between the aspects, and only that
     assert aspect_at(torus, view_at(latitude, 2.1), opaque=True).key == hidden.key
 
@@ -79,6 +82,35 @@ def test_drawn_arcs_lie_on_the_contour(torus):
         real = roots[np.abs(roots.imag) < 1e-6].real
         worst = max(worst, min(abs(p(t)) for t in real) / np.abs(c).max())
     assert len(I) > 100 and worst < 1e-9
+
+
+# Two views of the dimpled ball where a lone ray cast at an arc's middle misjudged the arc (a
+# two-point arc's middle, off the contour, inside the solid), and their mirror images in y = 0.
+# The second one's region is 2e-4 sr, and a cusp there lies 1e-4 from a T-junction, on an arc
+# that runs along the outline closer than the raster's pixels can tell apart.
+@pytest.mark.parametrize("view, expected, raster", [((0.568, -0.822, -0.032), (1, 1), True),
+                                                    ((0.574, -0.816, -0.075), (3, 1), False)])
+def test_visibility_is_propagated_along_the_contour(view, expected, raster):
+    surface = example_surface("dimpled")
+    for seed in (0, 1):
+        a = aspect_at(surface, view, seed=seed)
+        assert (a.cusps, a.t_junctions) == expected, f"seed {seed}"
+        assert a.visibility["disagreements"] == a.visibility["conflicts"] == 0
+        assert a.visibility["checked"] == a.visibility["arcs"]
+        assert aspect_at(surface, [view[0], -view[1], view[2]], seed=seed).key == a.key
+    if raster:
+        assert raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points])) == (*expected, 1, 0)
+
+
+def test_a_missed_crossing_is_caught_by_the_casts(torus, monkeypatch):
+    """Without one of the crossings at which the contour passes behind itself, the layers
+    propagated along it disagree with its ray casts."""
+    from aspect_dist.graph.contour import crossings
+
+    found = crossings.crossings
+    monkeypatch.setattr(crossings, "crossings", lambda *args: found(*args)[1:])
+    a = aspect_at(torus, view_at(40), check_events=False)
+    assert a.visibility["disagreements"] or a.visibility["conflicts"]
 
 
 def test_many_views_on_backends(torus):

@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from aspect_dist import InvalidInputError
+from aspect_dist.graph import checks
 from aspect_dist.graph.aspect_graph import AspectGraph, aspect_graph
-from aspect_dist.graph.aspects import aspects_at
+from aspect_dist.graph.contour import aspects_at
 from aspect_dist.surfaces.examples import example_surface
 
 from helpers import tool
-from raster import raster_topology
+from raster import raster_counts
 
 EXAMPLES = ["ellipsoid", "torus", "bean", "squash", "dimpled"]
 FAR = np.radians(2.0)      # views closer than this to an event curve are not compared
@@ -73,12 +74,14 @@ def test_torus_bands(graphs, opaque, expected):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in EXAMPLES if n != "torus"])
 def test_view_sampling(graphs, name):
-    """The regions' areas sum to 4π, and 120 random views: each located in a region; away from
-    the event curves the aspect seen from the view is its region's, and the image's components
-    and holes are those counted on a ray-cast raster.  (The torus's graph is sampled at 200 views through the rational torus,
+    """The regions' areas sum to 4π, the graph passes its checks, and 120 random views: each
+    located in a region; away from the event curves the aspect seen from the view is its
+    region's, and its cusps, T-junctions, components and holes are those counted on a ray-cast
+    raster.  (The torus's graph is sampled at 200 views through the rational torus,
     whose graph test_rational finds equal to it.)"""
     g = graphs(name)
     assert sum(r.area for r in g.regions) == pytest.approx(4 * np.pi, abs=1e-6)
+    assert g.checks["passed"], checks.failures(g.checks)
     surface = example_surface(name)
     rng = np.random.default_rng(2026)
     views = rng.normal(size=(120, 3))
@@ -97,8 +100,10 @@ def test_view_sampling(graphs, name):
     for V, r, a in zip(views[far], regions, aspects):
         expected = g.regions[r].aspect_dict()
         assert a.key == expected["key"], f"view {V.tolist()} in region {r}"
-    for V, a in list(zip(views[far], aspects))[::4]:
-        assert raster_topology(surface, V) == (a.components, a.holes), f"view {V.tolist()}"
+    for V, a in list(zip(views[far], aspects))[::6]:
+        focus = np.vstack([a.cusp_points, a.junction_points])
+        assert raster_counts(surface, V, focus=focus) == (a.cusps, a.t_junctions, a.components, a.holes), \
+            f"view {V.tolist()}"
 
 
 def test_the_torus_areas_sum_to_the_sphere(graphs):
@@ -114,10 +119,12 @@ def test_json_graphml_and_locate_round_trip(graphs, tmp_path):
     doc = json.loads(json_path.read_text())
     assert doc["opaque"] is True and len(doc["regions"]) == 6
     assert set(doc["regions"][0]) >= {"id", "sample_view", "area", "aspect"}
-    assert set(doc["regions"][0]["aspect"]) == {"key", "cusps", "t_junctions", "image"}
+    assert set(doc["regions"][0]["aspect"]) == {"key", "cusps", "t_junctions", "image", "visibility"}
+    assert doc["checks"]["passed"]
     assert {e["event"] for e in doc["edges"]} <= {"lip", "beak_to_beak", "swallowtail", "tangent_crossing"}
     assert {e["kind"] for e in doc["events"]} >= {"swallowtail", "tangent_crossing"}
     back = AspectGraph.read(json_path)
+    assert back.checks == doc["checks"]
     rng = np.random.default_rng(5)
     for V in rng.normal(size=(50, 3)):
         assert back.locate(V) == g.locate(V)
@@ -165,7 +172,7 @@ def test_cli_graph_aspect_locate(tmp_path):
     run = subprocess.run([sys.executable, "-m", "aspect_dist", "graph", "ellipsoid", "--out", str(tmp_path)],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
-    assert "1 regions" in run.stdout
+    assert "1 regions" in run.stdout and "checks passed" in run.stdout
     completeness = json.loads((tmp_path / "aspect_graph.json").read_text())["completeness"]
     assert completeness["critical_points"] == "sampled" and completeness["uncertified_points"] == 0
     for name in ("aspect_graph.json", "aspect_graph.graphml", "surface.png", "regions.png", "aspects.png",
@@ -174,13 +181,33 @@ def test_cli_graph_aspect_locate(tmp_path):
     locate = subprocess.run([sys.executable, "-m", "aspect_dist", "locate", str(tmp_path / "aspect_graph.json"),
                              "0", "0", "1"], capture_output=True, text=True, timeout=120)
     assert locate.returncode == 0 and locate.stdout.strip() == "0"
+    printed = subprocess.run([sys.executable, "-m", "aspect_dist", "locate", str(tmp_path / "aspect_graph.json"),
+                              "-5.2e-07", "-1E+00", "-.5"], capture_output=True, text=True, timeout=120)
+    assert printed.returncode == 0 and printed.stdout.strip() == "0", printed.stderr
     aspect = subprocess.run([sys.executable, "-m", "aspect_dist", "aspect", "ellipsoid", "--view", "0", "1", "1"],
                             capture_output=True, text=True, timeout=120)
     assert json.loads(aspect.stdout)["image"] == {"components": 1, "holes": 0}
 
 
+def test_cli_graph_failing_a_check_exits_1_and_writes_it(tmp_path, monkeypatch, capsys):
+    from aspect_dist import cli
+    from aspect_dist.graph import aspect_graph as module
+
+    def failing(graph):
+        found = checks.check_graph(graph)
+        found["parity"] = {"passed": False, "rule": "cusps + T-junctions even", "regions": [0]}
+        return {**found, "passed": False}
+
+    monkeypatch.setattr(module, "check_graph", failing)
+    assert cli.main(["graph", "ellipsoid", "--out", str(tmp_path)]) == 1
+    out, err = capsys.readouterr()
+    assert "checks FAILED (parity)" in out and "parity: regions [0] have an odd count" in err
+    assert not json.loads((tmp_path / "aspect_graph.json").read_text())["checks"]["passed"]
+
+
 @pytest.mark.parametrize("args, message", [
     (["aspect", "ellipsoid", "--view", "0", "0", "0"], "view: a direction cannot have length 0"),
+    (["aspect", "ellipsoid", "--view", "-inf", "0", "1"], "view: expected finite numbers"),
     (["aspect", "ellipsoid", "--view", "nan", "0", "1"], "view: expected finite numbers"),
     (["locate", "missing.json", "0", "0", "1"], "graph: cannot read"),
     (["graph", "z-x**2-y**2", "--out", "."], "is unbounded"),

@@ -162,7 +162,7 @@ def _sample_views(surface, g):
     components and holes are those of a raster of the triangulated parametrization (no implicit
     equation, no ray), and an eighth of those views have their region's aspect (computed on the
     implicit equation, as test_graph's sampling does for 120 views)."""
-    from aspect_dist.graph.aspects import aspects_at
+    from aspect_dist.graph.contour import aspects_at
 
     rng = np.random.default_rng(2027)
     views = rng.normal(size=(200, 3))

@@ -139,6 +139,13 @@ class SphereCells:
                     out += [(pts, label, (left, right)) for label in sorted(self._label_sets[labels])]
         return out
 
+    def inner_pieces(self) -> list[tuple[np.ndarray, frozenset, int]]:
+        """The pieces of curves with one region on both sides: ``(polyline (K, 3), labels,
+        region)`` — the boundary of a sliver merged into its neighbour, the end of a curve that
+        stops inside a region.  The aspect need not be the same on their two sides."""
+        return [(pts, self._label_sets[labels], left) for (_, left, right, labels), pts in self._runs()
+                if left == right]
+
     def _runs(self) -> list[tuple[tuple[int, int, int, int], np.ndarray]]:
         """The runs of the pieces, in travel order: ``((piece, left, right, label set), polyline)``
         for each maximal run of incidences with the same key (a closed piece's first and last

@@ -44,7 +44,7 @@ def clean_curves(curves, labels):
             per curve.
     """
     curves = _checked_curves(curves, labels)
-    pieces, seg_sets, label_sets = _merge_coincident([_densified(c) for c in curves], list(labels))
+    pieces, seg_sets, label_sets = _merge_coincident([densified(c) for c in curves], list(labels))
     pieces, seg_sets = _snap(pieces, seg_sets)
     return pieces, seg_sets, label_sets
 
@@ -82,11 +82,11 @@ def _checked_curves(curves, labels) -> list[np.ndarray]:
     return out
 
 
-def _densified(pts: np.ndarray) -> np.ndarray:
-    """``pts`` with its segments longer than :data:`MAX_STEP` subdivided along their great circles."""
+def densified(pts: np.ndarray, step: float = MAX_STEP) -> np.ndarray:
+    """``pts`` with its segments longer than ``step`` (radians) subdivided along their great circles."""
     a, b = pts[:-1], pts[1:]
     angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
-    n = np.maximum(np.ceil(angle / MAX_STEP).astype(int), 1)
+    n = np.maximum(np.ceil(angle / step).astype(int), 1)
     if n.max() == 1:
         return pts
     seg = np.repeat(np.arange(len(a)), n)

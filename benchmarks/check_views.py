@@ -1,0 +1,120 @@
+"""A graph's aspects against ray-cast rasters, all four counts, at its regions' sample views and at
+random views away from its event curves.
+
+    python benchmarks/check_views.py GRAPH_DIR [GRAPH_DIR ...] [--views 200] [--far 2] [--seed 0]
+
+Each GRAPH_DIR is the ``--out`` directory of ``aspect-dist graph``.  For each graph:
+
+* **regions**: at every region's sample view, the region's aspect (as written in the graph)
+  against :func:`raster.raster_counts` (cusps, T-junctions, components, holes), counted apart
+  for the regions larger than 1e-3 sr;
+* **random views**: ``--views`` uniform random views farther than ``--far`` degrees from every
+  boundary of the regions: each view's ``aspect_at`` against the raster, and its key against
+  that of the graph's region containing it (``locate``).
+
+The raster refines its grid around the aspect's cusps and junctions (features closer than a
+pixel), but counts on its own.  Prints a row per graph and each view that disagrees.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from raster import raster_counts
+
+from aspect_dist.graph.aspect_graph import AspectGraph
+from aspect_dist.graph.contour import aspect_at
+from aspect_dist.surfaces.rational import implicit_of, surface_from_dict
+
+LARGE = 1e-3      # steradians: the regions whose sample views must all agree
+
+
+def _counts(aspect: dict) -> tuple[int, int, int, int]:
+    return aspect["cusps"], aspect["t_junctions"], aspect["image"]["components"], aspect["image"]["holes"]
+
+
+_SURFACE = {}
+
+
+def _load(description: dict) -> None:
+    """A worker's surface, built once."""
+    _SURFACE["surface"] = implicit_of(surface_from_dict(description))
+
+
+def _judge(args):
+    """``(aspect_at's counts, its key, the raster's counts, whether on an event)`` at one view."""
+    view, seed = args
+    surface = _SURFACE["surface"]
+    a = aspect_at(surface, view, seed=seed)
+    raster = raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points]))
+    return (a.cusps, a.t_junctions, a.components, a.holes), a.key, raster, a.on_event is not None
+
+
+def far_views(graph: AspectGraph, count: int, far: float, rng) -> np.ndarray:
+    """``count`` uniform random views farther than ``far`` radians from every boundary."""
+    curve = np.concatenate([np.asarray(b) for b, _ in graph.boundaries]) if graph.boundaries else np.zeros((0, 3))
+    out = []
+    while len(out) < count:
+        V = rng.normal(size=(4 * count, 3))
+        V /= np.linalg.norm(V, axis=1, keepdims=True)
+        if len(curve):
+            V = V[np.arccos(np.clip(V @ curve.T, -1, 1)).min(axis=1) > far]
+        out.extend(V[:count - len(out)])
+    return np.array(out)
+
+
+def check(directory: Path, views: int, far: float, seed: int, workers: int) -> None:
+    graph = AspectGraph.read(directory / "aspect_graph.json")
+    name = graph.surface.get("name")
+    started = time.perf_counter()
+    pool = ProcessPoolExecutor(workers, initializer=_load, initargs=(graph.surface,))
+    samples = [r.sample_view for r in graph.regions]
+    judged = list(pool.map(_judge, [(V, graph.seed) for V in samples]))
+    region_ok = [_counts(r.aspect_dict()) == raster for r, (_, _, raster, _) in zip(graph.regions, judged)]
+    large = [r.area > LARGE for r in graph.regions]
+    for r, ok, (_, _, raster, _) in zip(graph.regions, region_ok, judged):
+        if not ok:
+            print(f"  {name} region {r.id} ({r.area:.1e} sr): graph {_counts(r.aspect_dict())}, raster {raster}, "
+                  f"view {np.round(r.sample_view, 6).tolist()}")
+    V = far_views(graph, views, np.radians(far), np.random.default_rng(seed))
+    located = graph.locate_many(V)
+    judged = list(pool.map(_judge, [(v, graph.seed) for v in V]))
+    pool.shutdown()
+    raster_ok = key_ok = on_event = 0
+    for v, r, (counts, key, raster, event) in zip(V, located, judged):
+        on_event += event
+        raster_ok += counts == raster
+        key_ok += key == graph.regions[r].aspect_dict()["key"]
+        if counts != raster or key != graph.regions[r].aspect_dict()["key"]:
+            print(f"  {name} view {np.round(v, 6).tolist()} in region {r}: aspect {counts}, raster {raster}, "
+                  f"region {_counts(graph.regions[r].aspect_dict())}")
+    print(f"| {name} | {len(graph.regions)} | {sum(region_ok)} | {sum(o for o, l in zip(region_ok, large) if l)} of "
+          f"{sum(large)} | {views} | {raster_ok} | {key_ok} | {on_event} | {time.perf_counter() - started:.0f} |",
+          flush=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("graphs", nargs="+", type=Path)
+    parser.add_argument("--views", type=int, default=200)
+    parser.add_argument("--far", type=float, default=2.0, help="degrees from every boundary")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    print("| surface | regions | sample views agreeing | regions > 1e-3 sr agreeing | random views | raster agrees "
+          "| region's key | on an event | s |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for directory in args.graphs:
+        check(directory, args.views, args.far, args.seed, args.workers)
+
+
+if __name__ == "__main__":
+    main()
