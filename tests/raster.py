@@ -94,9 +94,9 @@ def raster_counts(surface, view, pixels: int = 200, focus=None) -> tuple[int, in
     its first.  The edges between pixels where the seen surface is discontinuous (or meets the
     background) form the visible contour on the grid's dual; a visible arc ends freely at a
     cusp (where the sheets it separates join, and the depth's jump fades) and on another arc at
-    a T-junction.  So the
-    cusps are the free ends of those curves and the junctions their branch points (counted by
-    degree − 2), after dropping branches and pieces shorter than :data:`SPUR` cells; an arc
+    a T-junction.  So the cusps are the free ends of those curves and the junctions their
+    branch points (counted by degree − 2), after dropping branches and pieces shorter than
+    :data:`SPUR` cells; an arc
     that passes behind another stops within a cell of it on the grid, so an end within
     :data:`GAP` cells of another part of the curves is a junction too.
 
@@ -193,8 +193,9 @@ def _cast(caster, centre, basis, V, points: np.ndarray, near: float):
     other near the real axis (the line passes near a fold, where two real roots meet: those
     of a fold just crossed are a pair of complex roots close to each other)."""
     X = centre + points @ basis
-    R = caster.roots(X, V)
-    r = polynomial_roots(caster.coefficients(X, np.broadcast_to(V, X.shape)))
+    V = np.broadcast_to(V, X.shape)
+    r = polynomial_roots(caster.coefficients(X, V))
+    R = caster.real_roots(X, V, r)
     close = np.abs(r[:, :, None] - r[:, None, :]) < near
     close &= (np.abs(r.imag) < near)[:, :, None] & ~np.eye(r.shape[1], dtype=bool)
     return R, close.any(axis=(1, 2))

@@ -105,8 +105,7 @@ def _boundary_events(graph) -> dict:
     out = {}
     for pair, pieces in runs.items():
         pieces = list(pieces.values())
-        boundary = densified(np.concatenate([P for P, _ in pieces]), NEAR / 2)
-        tree = cKDTree(boundary)
+        tree = cKDTree(np.concatenate([densified(P, NEAR / 2) for P, _ in pieces]))
         near = [(P, labels) for r in pair for P, labels in inner.get(r, [])
                 if np.isfinite(tree.query(densified(P, NEAR / 2), distance_upper_bound=NEAR)[0]).any()]
         events: Counter = Counter()

@@ -56,7 +56,11 @@ class RayCaster:
         padded with NaN: ``roots[:, 0]`` is where a ray along ``+V`` first meets the surface
         (NaN where it misses)."""
         X, V = np.broadcast_arrays(np.atleast_2d(np.asarray(X, float)), np.atleast_2d(np.asarray(V, float)))
-        r = polynomial_roots(self.coefficients(X, V))
+        return self.real_roots(X, V, polynomial_roots(self.coefficients(X, V)))
+
+    def real_roots(self, X: np.ndarray, V: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """The real ones of the complex roots ``r`` ``(K, d)`` of the lines ``X + tV`` that are
+        hits, sorted and padded with NaN (as :meth:`roots` gives them)."""
         t = np.where(np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r)), r.real, np.nan)
         return np.sort(self.in_box(X, V, t), axis=1)
 

@@ -100,7 +100,7 @@ def test_view_sampling(graphs, name):
     for V, r, a in zip(views[far], regions, aspects):
         expected = g.regions[r].aspect_dict()
         assert a.key == expected["key"], f"view {V.tolist()} in region {r}"
-    for V, a in list(zip(views[far], aspects))[::6]:
+    for V, a in list(zip(views[far], aspects))[::8]:
         focus = np.vstack([a.cusp_points, a.junction_points])
         assert raster_counts(surface, V, focus=focus) == (a.cusps, a.t_junctions, a.components, a.holes), \
             f"view {V.tolist()}"

@@ -84,6 +84,8 @@ def _checked_curves(curves, labels) -> list[np.ndarray]:
 
 def densified(pts: np.ndarray, step: float = MAX_STEP) -> np.ndarray:
     """``pts`` with its segments longer than ``step`` (radians) subdivided along their great circles."""
+    if len(pts) < 2:
+        return pts
     a, b = pts[:-1], pts[1:]
     angle = np.arctan2(np.linalg.norm(np.cross(a, b), axis=1), np.einsum("ij,ij->i", a, b))
     n = np.maximum(np.ceil(angle / step).astype(int), 1)
