@@ -189,6 +189,15 @@ class CompiledSystem:
         return CompiledSystem(self.exponents, np.abs(self.coefficients).astype(np.complex128),
                               self.equation_starts, self.n_variables)
 
+    def normalized(self) -> "CompiledSystem":
+        """Each equation divided by its largest coefficient's modulus: the same zeros, on the
+        scale of a start system's equations.  A target of coefficients 1e12 joined to a start of
+        coefficients 1 by the γ trick is the start system for all of ``t`` but a sliver next to
+        1, and its paths fail there."""
+        largest = np.maximum.reduceat(np.abs(self.coefficients), self.equation_starts[:-1])
+        scale = np.repeat(np.where(largest > 0, largest, 1.0), np.diff(self.equation_starts))
+        return CompiledSystem(self.exponents, self.coefficients / scale, self.equation_starts, self.n_variables)
+
     def substitute(self, columns: Sequence[int], values: Sequence[complex]) -> "CompiledSystem":
         """Fix the given (parameter) columns to values; they are removed from the system."""
         cols = list(columns)

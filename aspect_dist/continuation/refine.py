@@ -11,6 +11,7 @@ from .path_result import PathResult, ReturnCode
 
 REFINE_ITERATIONS = 6
 SINGULAR_CONDITION = 1e10   # an endpoint with a larger condition number (rows scaled) is singular
+REGULAR_RESIDUAL = 1e-9     # a regular endpoint's residual, relative to its terms' size there, at most
 
 
 def dehomogenize(X: np.ndarray, columns) -> np.ndarray:
@@ -54,6 +55,17 @@ def scaled_conditions(system: CompiledSystem, x: np.ndarray) -> np.ndarray:
         return condition_numbers(J / np.where(scale > 0, scale, 1.0))
 
 
+def relative_residuals(system: CompiledSystem, x: np.ndarray) -> np.ndarray:
+    """``max_i |F_i(x)| / max(Σ |c| |x^a|, max |c|)`` over equation ``i``'s terms: the residual
+    on the scale rounding leaves at ``x`` (about 1e-16 at a root), or on the equation's own
+    scale where all its terms are small there."""
+    F, _ = system.evaluate(x)
+    bound, _ = system.absolute().evaluate(np.abs(x).astype(np.complex128))
+    largest = np.maximum.reduceat(np.abs(system.coefficients), system.equation_starts[:-1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (np.abs(F) / np.maximum(np.abs(bound), largest[None, :])).max(axis=1)
+
+
 def classify(system: CompiledSystem, columns, path_numbers, X, end_status, winding, steps,
              infinity_tol: float) -> list[PathResult]:
     """One :class:`PathResult` per endpoint ``X (B, n + k)`` of the endgame."""
@@ -72,6 +84,8 @@ def classify(system: CompiledSystem, columns, path_numbers, X, end_status, windi
         refined, res = newton_refine(system, x0)
         cond = scaled_conditions(system, refined)
         singular[finite] = (cond > SINGULAR_CONDITION) | (winding[finite] > 1)
+        # a well-conditioned endpoint Newton's method does not settle is no root: the path failed
+        unsettled = ~singular[finite] & ~(relative_residuals(system, refined) <= REGULAR_RESIDUAL)
         # a singular endpoint is not moved by Newton beyond its estimate's accuracy
         moved = max_norm(refined - x0) / (1 + max_norm(x0)) > 1e-4
         revert = singular[finite] & moved
@@ -79,6 +93,9 @@ def classify(system: CompiledSystem, columns, path_numbers, X, end_status, windi
             refined[revert] = x0[revert]
             res[revert] = max_norm(system.evaluate(x0[revert])[0])
         x[finite], residual[finite], condition[finite] = refined, res, cond
+        failed = np.flatnonzero(finite)[unsettled]
+        finite[failed], finite_end[failed] = False, False
+        x[failed] = np.nan
     results = []
     for b in range(B):
         if finite[b]:

@@ -33,6 +33,7 @@ from .tracker import PRESETS, LineSegment, TrackerOptions, TrackStatus, track
 
 START_SYSTEMS = ("total_degree", "multihomogeneous", "polyhedral", "auto")
 MAX_PATHS = 10_000_000      # start paths a solve may have unless told otherwise
+DETOURS = 6                 # routes through a random complex point tried for a sweep's failed paths
 
 
 @dataclass
@@ -264,6 +265,7 @@ def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_gro
         if system.parameters:
             values = _vector(parameters, len(system.parameters), "parameters")
             compiled = compiled.substitute(range(n, compiled.n_columns), values)
+        compiled = compiled.normalized()
         if start_system not in START_SYSTEMS:
             raise InvalidInputError(f"start_system: expected one of {', '.join(START_SYSTEMS)}, got {start_system!r}")
         plan = _start_plan(system, compiled, start_system, variable_groups, int(seed), executor)
@@ -454,6 +456,35 @@ def track_all(ex, plan: SolvePlan, paths: np.ndarray, targets=None, checkpoint=N
     return [settle(g, r) for g, r in zip(groups, redone)], stats
 
 
+def _detours(ex, plan: SolvePlan, groups: list[list[PathResult]], targets: np.ndarray) -> None:
+    """Each failed path of a sweep tracked again by way of a random complex point ``via``,
+    in place in ``groups`` (one list of results per target): the straight segment from the
+    start parameters to a target passed next to a point where two solutions meet, and a bent
+    route — the parameter homotopy's γ trick — misses it; a route that ends on another path's
+    root fails again (:func:`settle`).  Up to :data:`DETOURS` routes."""
+    rng = np.random.default_rng([plan.seed, 3])
+    p0 = plan.start_parameters
+    for _ in range(DETOURS):
+        failed = [(k, i) for k, g in enumerate(groups) for i, r in enumerate(g) if r.return_code is ReturnCode.FAILED]
+        if not failed:
+            return
+        ends = targets[[k for k, _ in failed]]
+        shift = rng.normal(size=len(p0)) + 1j * rng.normal(size=len(p0))
+        via = (p0 + ends.mean(axis=0)) / 2 + shift * np.abs(ends - p0).max() / 2
+        first, _ = track_all(ex, plan, np.array(sorted({groups[k][i].path_number for k, i in failed})), targets=[via])
+        at_via = {r.path_number: r.solution for r in first[0] if r.return_code is ReturnCode.NONSINGULAR}
+        again = [(k, i) for k, i in failed if groups[k][i].path_number in at_via]
+        if not again:
+            continue
+        second = replace(plan, start_solutions=np.array([at_via[groups[k][i].path_number] for k, i in again]))
+        items = {"paths": np.arange(len(again)), "targets": targets[[k for k, _ in again]],
+                 "starts": np.repeat(via[None, :], len(again), axis=0)}
+        redone = [[] for _ in groups]
+        for (k, i), r in zip(again, path_results(ex.gather(Batch(TRACK, second, items, {"preset": "conservative"})))):
+            redone[k].append(replace(r, path_number=groups[k][i].path_number))
+        groups[:] = [settle(g, r) for g, r in zip(groups, redone)]
+
+
 def sweep(system, start_solutions, start_parameters, targets, *, executor, seed: int = 0,
           tracker_options: TrackerOptions | None = None) -> list[SolveResult]:
     """The solutions at ``start_parameters`` moved to each row of ``targets``, as one batch of
@@ -464,6 +495,7 @@ def sweep(system, start_solutions, start_parameters, targets, *, executor, seed:
                              start_parameters=start_parameters, target_parameters=targets[0],
                              tracker_options=tracker_options)
     groups, stats = track_all(executor, plan, np.arange(plan.n_paths), targets=targets)
+    _detours(executor, plan, groups, targets)
     out = []
     for results in groups:
         result = SolveResult(system.variable_names, results, plan.seed, plan.start_system)

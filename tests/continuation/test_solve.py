@@ -158,3 +158,24 @@ def test_bad_parameter_arguments():
         ad.solve(system, parameters=[float("nan")])
     with pytest.raises(InvalidInputError, match="variable_groups"):
         ad.solve(["x*y - 1", "x + y"], start_system="multihomogeneous", variable_groups=[["x"], ["x"]])
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_equations_of_any_scale_reach_every_root(seed):
+    """A target whose equations are scaled by 1e12 and 1e-9 has the same roots, and its paths
+    (joined to a start of unit coefficients by the γ trick) all arrive."""
+    (f, g), xs = random_dense_system(2, 3, seed)
+    plain = ad.solve(ad.PolynomialSystem([f, g], variables=xs), seed=seed)
+    scaled = ad.solve(ad.PolynomialSystem([1e12 * f, 1e-9 * g], variables=xs), seed=seed)
+    assert plain.n_nonsingular == scaled.n_nonsingular == 9 and scaled.n_failed == 0
+    assert _same_points(plain.solutions(), scaled.solutions(), 1e-8)
+
+
+def test_a_sweep_through_a_branch_point_takes_a_detour():
+    """Moving the roots ±1 of x² = a from a = 1 to a = -1 along the real segment meets the
+    double root at a = 0; the failed paths go round it and arrive at ±i."""
+    system = ad.PolynomialSystem(["x^2 - a"], parameters=["a"])
+    moved, = ad.continuation.solve.sweep(system, np.array([[1.0], [-1.0]]), [1.0], [[-1.0]],
+                                         executor=ad.InProcessExecutor())
+    assert moved.n_failed == 0 and moved.n_nonsingular == 2
+    assert _same_points(moved.solutions(), np.array([[1j], [-1j]]), 1e-10)
