@@ -17,7 +17,7 @@ from aspect_dist.surfaces.examples import example_surface
 from helpers import tool
 from raster import raster_counts
 
-EXAMPLES = ["ellipsoid", "torus", "bean", "squash", "dimpled"]
+EXAMPLES = ["ellipsoid", "torus", "dimpled"]     # the bean and the squash: benchmarks/check_views.py
 FAR = np.radians(2.0)      # views closer than this to an event curve are not compared
 
 
@@ -77,8 +77,9 @@ def test_view_sampling(graphs, name):
     """The regions' areas sum to 4π, the graph passes its checks, and 120 random views: each
     located in a region; away from the event curves the aspect seen from the view is its
     region's, and its cusps, T-junctions, components and holes are those counted on a ray-cast
-    raster.  (The torus's graph is sampled at 200 views through the rational torus,
-    whose graph test_rational finds equal to it.)"""
+    raster at every 24th of them.  (The torus's graph is sampled at 200 views through the
+    rational torus, whose graph test_rational finds equal to it; every built-in at 200 views
+    against the raster in benchmarks/check_views.py.)"""
     g = graphs(name)
     assert sum(r.area for r in g.regions) == pytest.approx(4 * np.pi, abs=1e-6)
     assert g.checks["passed"], checks.failures(g.checks)
@@ -100,7 +101,7 @@ def test_view_sampling(graphs, name):
     for V, r, a in zip(views[far], regions, aspects):
         expected = g.regions[r].aspect_dict()
         assert a.key == expected["key"], f"view {V.tolist()} in region {r}"
-    for V, a in list(zip(views[far], aspects))[::8]:
+    for V, a in list(zip(views[far], aspects))[::24]:
         focus = np.vstack([a.cusp_points, a.junction_points])
         assert raster_counts(surface, V, focus=focus) == (a.cusps, a.t_junctions, a.components, a.holes), \
             f"view {V.tolist()}"
