@@ -364,13 +364,12 @@ def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
     written.append(regions_figure(graph, out / "regions.png"))
     written.append(aspects_figure(surface, graph, out / "aspects.png", executor=ex))
     written.append(write_viewer(graph, surface, out / "aspect_graph.html", executor=ex))
-    from .graph.checks import failures
+    from .graph.checks import CHECKS, failures
 
     keys = {r.aspect.key for r in graph.regions}
     timings = ", ".join(f"{k} {v:.1f} s" for k, v in graph.timings.items())
-    names = ("parity", "catalogue", "symmetry", "visibility")
-    failed = [k for k in names if not graph.checks[k]["passed"]]
-    checks = f"checks FAILED ({', '.join(failed)})" if failed else f"checks passed ({', '.join(names)})"
+    failed = [k for k in CHECKS if not graph.checks[k]["passed"]]
+    checks = f"checks FAILED ({', '.join(failed)})" if failed else f"checks passed ({', '.join(CHECKS)})"
     print(f"{surface.name} ({'opaque' if graph.opaque else 'transparent'}): {len(graph.regions)} regions, "
           f"{len(keys)} distinct aspects, {len(graph.edges)} adjacencies, {checks} in "
           f"{time.perf_counter() - started:.1f} s ({timings}); wrote {', '.join(str(p) for p in written)}")

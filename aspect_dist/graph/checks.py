@@ -33,6 +33,7 @@ from .sphere.curves import densified
 PASS_TOL = 2e-4      # radians: a curve this close to a boundary piece at three points runs along it
 NEAR = 1e-3          # radians: a curve inside a region this close to its boundary with another may lie between them
 DENSE = 2e-5         # radians between the points of the curves searched near a boundary piece
+CHECKS = ("parity", "catalogue", "symmetry", "visibility")   # the blocks of check_graph, in order
 
 
 def check_graph(graph) -> dict:
@@ -161,7 +162,6 @@ def _symmetry(graph) -> dict:
 
 
 def _visibility(graph) -> dict:
-    bad = sorted(r.id for r in graph.regions
-                 if (r.aspect_dict().get("visibility") or {}).get("disagreements", 0)
-                 or (r.aspect_dict().get("visibility") or {}).get("conflicts", 0))
+    summaries = {r.id: r.aspect_dict().get("visibility") or {} for r in graph.regions}
+    bad = sorted(k for k, v in summaries.items() if v.get("disagreements", 0) or v.get("conflicts", 0))
     return {"passed": not bad, "regions": bad}
