@@ -179,11 +179,12 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
 
     Raises:
         InvalidInputError: ``surface`` is neither an implicit nor a closed rational surface (a
-            patch over a domain bounds no solid), or ``kinds`` names an unknown curve.
+            patch over a domain bounds no solid), an implicit surface reaches a face of its box,
+            or ``kinds`` names an unknown curve.
     """
     from ..events.tracing import completeness as completeness_of
     from ..events.tracing import visual_events
-    from ..surfaces.implicit import ImplicitSurface
+    from ..surfaces.implicit import ImplicitSurface, point_text
     from ..surfaces.parametric import ParametricSurface
     from ..surfaces.rational import RationalSurface, implicit_of
     from .occlusion import occlusion_pieces
@@ -195,6 +196,10 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
     if not isinstance(surface, (ImplicitSurface, RationalSurface)):
         raise InvalidInputError(f"surface: the aspect graph needs an ImplicitSurface or a closed RationalSurface, "
                                 f"got {type(surface).__name__}")
+    if isinstance(surface, ImplicitSurface) and (reached := surface.box_point()) is not None:
+        raise InvalidInputError(f"surface: F = 0 reaches the face of its box at ({point_text(reached)}), so within "
+                                "the box it bounds no solid and has no aspect graph; give a box that contains "
+                                "the whole surface, or a closed surface")
     solid = implicit_of(surface)        # a rational surface's rays and contours: its implicit equation
     say = report or (lambda line: None)
 

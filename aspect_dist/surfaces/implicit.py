@@ -127,6 +127,21 @@ def _real(solutions: np.ndarray) -> np.ndarray:
     return solutions[np.abs(solutions.imag).max(axis=1) < REAL_TOL * scale].real
 
 
+def _edge_root(f, t, a: float, b: float) -> float | None:
+    """A real root in ``[a, b]`` of the univariate polynomial ``f(t)``, or None."""
+    poly = sympy.Poly(sympy.expand(f), t)
+    if poly.is_zero:
+        return float(a)
+    roots = np.roots([complex(c) for c in poly.all_coeffs()])
+    tol = REAL_TOL * (1 + np.abs(roots))
+    inside = roots[(np.abs(roots.imag) < tol) & (roots.real >= a - tol) & (roots.real <= b + tol)]
+    return float(np.clip(inside[0].real, a, b)) if len(inside) else None
+
+
+def _point(coordinates: dict) -> np.ndarray:
+    return np.array([float(coordinates[m]) for m in range(3)])
+
+
 class ImplicitSurface:
     """``F(x, y, z) = 0``, checked to be polynomial, smooth and bounded (or boxed).
 
@@ -310,6 +325,42 @@ class ImplicitSurface:
         det = sympy.Matrix([[float(e) for e in ell], self.gradient, D]).det()
         eqs = [self.F, sum(d ** 2 for d in D) - rho ** 2, sympy.expand(det)]
         return _complete_real_points(eqs, list(XYZ), "the section by a sphere", seed)
+
+    def box_point(self) -> np.ndarray | None:
+        """A real point of ``F = 0`` on a face of the box, or None when the surface misses them
+        all (then, in the box, it bounds a solid).  A real curve ``F = 0`` in a face's plane
+        meets the face's square iff it crosses one of the square's edges or has a component
+        inside it, and a compact component has the critical points of a generic linear form
+        ``ℓ`` on it; so the edges' real roots and those critical points in the square decide.
+
+        Raises:
+            InvalidInputError: a face's critical solve did not finish, so that it was not shown.
+        """
+        if self.bounded:
+            return None
+        lo, hi = self.box
+        rng = np.random.default_rng(self.seed + 3)
+        for k in range(3):
+            i, j = (m for m in range(3) if m != k)
+            for c in (lo[k], hi[k]):
+                face = self.F.subs(XYZ[k], float(c))
+                for u, v in ((i, j), (j, i)):                  # the four edges of the face
+                    for w in (lo[v], hi[v]):
+                        point = _edge_root(face.subs(XYZ[v], float(w)), XYZ[u], lo[u], hi[u])
+                        if point is not None:
+                            return _point({k: c, v: w, u: point})
+                ell = rng.normal(size=2)
+                gi, gj = sympy.diff(face, XYZ[i]), sympy.diff(face, XYZ[j])
+                try:
+                    found = _complete_real_points([face, sympy.expand(gi * ell[1] - gj * ell[0])],
+                                                  [XYZ[i], XYZ[j]], "a face of the box", self.seed)
+                except _Unfinished as exc:
+                    raise InvalidInputError(f"surface: whether F = 0 meets the box's face "
+                                            f"{XYZ[k]} = {c:g} is not shown ({exc})") from None
+                for a, b in found[:, :2]:
+                    if lo[i] <= a <= hi[i] and lo[j] <= b <= hi[j]:
+                        return _point({k: c, i: a, j: b})
+        return None
 
     # -- description --------------------------------------------------------------------------
     def to_dict(self) -> dict:

@@ -144,6 +144,17 @@ def test_unreadable_graph_files(tmp_path):
         AspectGraph.read(tmp_path / "other.json")
 
 
+def test_a_surface_that_reaches_its_box_bounds_no_solid():
+    from aspect_dist import ImplicitSurface
+
+    with pytest.raises(InvalidInputError, match=r"surface: F = 0 reaches the face of its box at \(-0.5, -0.5, "):
+        aspect_graph(example_surface("menn"))
+    # a compact circle inside a face is found too, not only the crossings of its edges
+    slab = ImplicitSurface("x**2 + y**2 + z**2 - 1", box=((0.5, -2, -2), (0.6, 2, 2)))
+    assert slab.box_point()[0] == 0.5
+    assert ImplicitSurface("x**2 + y**2 + z**2 - 1", box=(-1.5, 1.5)).box_point() is None
+
+
 @pytest.mark.dask
 def test_dask_agrees(graphs):
     """Steps 2–4 on dask (2 workers) give the serial graph."""
