@@ -1,7 +1,7 @@
 """A graph's aspects against ray-cast rasters, all four counts, at its regions' sample views and at
 random views away from its event curves.
 
-    python benchmarks/check_views.py GRAPH_DIR [GRAPH_DIR ...] [--views 200] [--far 2] [--seed 0]
+    python benchmarks/check_views.py GRAPH_DIR [GRAPH_DIR ...] [--views 200] [--far 2] [--seed 0] [--pixels 200]
 
 Each GRAPH_DIR is the ``--out`` directory of ``aspect-dist graph``.  For each graph:
 
@@ -12,8 +12,8 @@ Each GRAPH_DIR is the ``--out`` directory of ``aspect-dist graph``.  For each gr
   boundary of the regions: each view's ``aspect_at`` against the raster, and its key against
   that of the graph's region containing it (``locate``).
 
-The raster refines its grid around the aspect's cusps and junctions (features closer than a
-pixel), but counts on its own.  Prints a row per graph and each view that disagrees.
+The raster (``--pixels`` lines across the image) refines its grid around the aspect's cusps and
+junctions (features closer than a pixel), but counts on its own.  Prints a row per graph and each view that disagrees.
 """
 
 from __future__ import annotations
@@ -51,10 +51,10 @@ def _load(description: dict) -> None:
 
 def _judge(args):
     """``(aspect_at's counts, its key, the raster's counts, whether on an event)`` at one view."""
-    view, seed = args
+    view, seed, pixels = args
     surface = _SURFACE["surface"]
     a = aspect_at(surface, view, seed=seed)
-    raster = raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points]))
+    raster = raster_counts(surface, view, pixels, focus=np.vstack([a.cusp_points, a.junction_points]))
     return (a.cusps, a.t_junctions, a.components, a.holes), a.key, raster, a.on_event is not None
 
 
@@ -71,13 +71,13 @@ def far_views(graph: AspectGraph, count: int, far: float, rng) -> np.ndarray:
     return np.array(out)
 
 
-def check(directory: Path, views: int, far: float, seed: int, workers: int) -> None:
+def check(directory: Path, views: int, far: float, seed: int, workers: int, pixels: int) -> None:
     graph = AspectGraph.read(directory / "aspect_graph.json")
     name = graph.surface.get("name")
     started = time.perf_counter()
     pool = ProcessPoolExecutor(workers, initializer=_load, initargs=(graph.surface,))
     samples = [r.sample_view for r in graph.regions]
-    judged = list(pool.map(_judge, [(V, graph.seed) for V in samples]))
+    judged = list(pool.map(_judge, [(V, graph.seed, pixels) for V in samples]))
     region_ok = [_counts(r.aspect_dict()) == raster for r, (_, _, raster, _) in zip(graph.regions, judged)]
     large = [r.area > LARGE for r in graph.regions]
     for r, ok, (_, _, raster, _) in zip(graph.regions, region_ok, judged):
@@ -86,7 +86,7 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int) -> N
                   f"view {np.round(r.sample_view, 6).tolist()}")
     V = far_views(graph, views, np.radians(far), np.random.default_rng(seed))
     located = graph.locate_many(V)
-    judged = list(pool.map(_judge, [(v, graph.seed) for v in V]))
+    judged = list(pool.map(_judge, [(v, graph.seed, pixels) for v in V]))
     pool.shutdown()
     raster_ok = key_ok = on_event = 0
     for v, r, (counts, key, raster, event) in zip(V, located, judged):
@@ -108,12 +108,13 @@ def main() -> None:
     parser.add_argument("--far", type=float, default=2.0, help="degrees from every boundary")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--pixels", type=int, default=200, help="the raster's lines across the image")
     args = parser.parse_args()
     print("| surface | regions | sample views agreeing | regions > 1e-3 sr agreeing | random views | raster agrees "
           "| region's key | on an event | s |")
     print("|---|---|---|---|---|---|---|---|---|")
     for directory in args.graphs:
-        check(directory, args.views, args.far, args.seed, args.workers)
+        check(directory, args.views, args.far, args.seed, args.workers, args.pixels)
 
 
 if __name__ == "__main__":

@@ -75,6 +75,8 @@ def raster_topology(surface, view, pixels: int = 200, focus=None, along=None) ->
 
 
 SPUR = 3          # cells: a discontinuity's branch or piece this short is the raster's noise
+THIN = 1.0        # cells: a cycle of the discontinuities at most this wide is two arcs touching
+THIN_REACH = 12   # edges from a branch point within which thin cycles are looked for
 GAP = 2.0         # cells: a free end this close to another part of the discontinuities ends on it
 ZOOM = 8          # the refined grid's lines per pixel near an end or a branch point
 ZOOM_REACH = 3    # pixels around an end or a branch point where the grid is refined
@@ -285,12 +287,15 @@ def _jump(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 
 def _loops_closed(G: nx.Graph) -> nx.Graph:
-    """``G`` with each cycle of at most ``2 SPUR + 2`` edges through a branch point made one
-    node: where an arc meets another at a shallow angle their cells touch more than once."""
+    """``G`` with each cycle through a branch point made one node when it is short (at most
+    ``2 SPUR + 2`` edges) or thin (at most :data:`THIN` cells wide): where an arc meets another
+    at a shallow angle their cells touch more than once, and two arcs that run within a cell
+    of each other towards the point where one passes behind the other (a thin sliver of the
+    layer behind) touch at corners and part again all along."""
     merge = {}
     for b in [n for n, d in G.degree() if d >= 3]:
-        for cycle in nx.minimum_cycle_basis(nx.ego_graph(G, b, radius=SPUR + 1)):
-            if len(cycle) <= 2 * SPUR + 2:
+        for cycle in nx.minimum_cycle_basis(nx.ego_graph(G, b, radius=THIN_REACH)):
+            if len(cycle) <= 2 * SPUR + 2 or _width(G.subgraph(cycle)) <= THIN:
                 root = merge.get(cycle[0], cycle[0])
                 for n in cycle:
                     merge[n] = root
@@ -300,6 +305,19 @@ def _loops_closed(G: nx.Graph) -> nx.Graph:
     H.add_nodes_from(merge.get(n, n) for n in G.nodes)
     H.add_edges_from((merge.get(u, u), merge.get(v, v)) for u, v in G.edges if merge.get(u, u) != merge.get(v, v))
     return H
+
+
+def _width(C: nx.Graph) -> float:
+    """The mean width in cells of the cycle ``C`` on the grid's corners (twice its enclosed
+    area over its length); infinite when ``C`` has a chord, so that it is no simple cycle."""
+    if any(d != 2 for _, d in C.degree()):
+        return np.inf
+    order = [next(iter(C.nodes))]
+    while len(order) < len(C):
+        order.append(next(m for m in C.neighbors(order[-1]) if len(order) < 2 or m != order[-2]))
+    P = np.array(order, dtype=float)
+    area = 0.5 * abs(np.dot(P[:, 0], np.roll(P[:, 1], -1)) - np.dot(P[:, 1], np.roll(P[:, 0], -1)))
+    return 2 * area / len(P)
 
 
 def _prune(G: nx.Graph) -> None:

@@ -91,10 +91,11 @@ class AspectGraph:
         """The :class:`~aspect_dist.graph.sphere.SphereCells` of the regions (rebuilt from the
         boundaries and the seed for a graph read back from disk)."""
         if self._cells is None:
+            from ..surfaces.symmetry import axis_views, surface_symmetries
             from .sphere import decompose_sphere
 
             self._cells = decompose_sphere([b for b, _ in self.boundaries], [k for _, k in self.boundaries],
-                                           seed=self.seed)
+                                           seed=self.seed, avoid=axis_views(surface_symmetries(self.surface)))
         return self._cells
 
     # -- export -------------------------------------------------------------------------------
@@ -187,6 +188,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
     from ..surfaces.implicit import ImplicitSurface, point_text
     from ..surfaces.parametric import ParametricSurface
     from ..surfaces.rational import RationalSurface, implicit_of
+    from ..surfaces.symmetry import axis_views, surface_symmetries
     from .occlusion import occlusion_pieces
     from .sphere import decompose_sphere
 
@@ -226,7 +228,8 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
             f"in {timings['occlusion']:.2f} s" if opaque else "occlusion: skipped (transparent)")
 
         started = time.perf_counter()
-        cells = decompose_sphere([b for b, _ in boundaries], [k for _, k in boundaries], seed=seed)
+        cells = decompose_sphere([b for b, _ in boundaries], [k for _, k in boundaries], seed=seed,
+                                 avoid=axis_views(surface_symmetries(surface.to_dict())))
         timings["cells"] = time.perf_counter() - started
         say(f"cells: {len(cells.regions)} regions, {len(cells.edges)} adjacencies in {timings['cells']:.2f} s")
 

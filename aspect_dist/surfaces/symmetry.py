@@ -90,3 +90,12 @@ def surface_symmetries(d: dict) -> list[dict]:
     """The symmetries recorded in a surface's ``to_dict`` (a rational surface's are its
     implicit equation's)."""
     return d.get("symmetries") or d.get("implicit", {}).get("symmetries") or []
+
+
+def axis_views(symmetries: list[dict]) -> np.ndarray:
+    """``(k, 3)`` the unit views along the axes of revolution, both ways.  Such a view is special
+    with no event curve through it: the contour's circles project to concentric circles, and
+    two of equal radius (a peanut's lobes) coincide."""
+    axes = [np.asarray(next(iter(d.values())), dtype=float) for d in symmetries if "axis" in d]
+    return np.array([s * a / np.linalg.norm(a) for a in axes for s in (1, -1)]).reshape(-1, 3)
+

@@ -102,6 +102,17 @@ def test_visibility_is_propagated_along_the_contour(view, expected, raster):
         assert raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points])) == (*expected, 1, 0)
 
 
+def test_the_raster_at_a_shallow_crossing():
+    """3.5° off the peanut's axis its two lobes' outlines, nearly equal circles, cross at a shallow angle: the
+    lobe behind shows as a crescent, and its two arcs run within a cell of each other towards each
+    T-junction, touching at corners on the raster."""
+    surface = example_surface("peanut")
+    view = (-0.033414, 0.058117, -0.99775)
+    a = aspect_at(surface, view)
+    assert (a.cusps, a.t_junctions, a.components, a.holes) == (0, 2, 1, 0)
+    assert raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points])) == (0, 2, 1, 0)
+
+
 def test_a_missed_crossing_is_caught_by_the_casts(torus, monkeypatch):
     """Without one of the crossings at which the contour passes behind itself, the layers
     propagated along it disagree with its ray casts."""

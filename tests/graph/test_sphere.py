@@ -95,6 +95,17 @@ def test_circle_of_latitude():
         assert cells.locate(region.sample_view) == region.id
 
 
+def test_sample_views_keep_away_from_the_views_to_avoid():
+    # the cap above latitude 60 has its sample view at its pole, unless the pole is avoided: then
+    # half-way between the pole and the circle
+    def sample_latitude(avoid):
+        cells = decompose_sphere([latitude_circle(60)], ["lip"], avoid=avoid)
+        return math.degrees(np.arcsin(cells.regions[cells.locate([0, 0, 1])].sample_view[2]))
+
+    assert sample_latitude(None) > 88
+    assert sample_latitude([[0, 0, 1], [0, 0, -1]]) == pytest.approx(75, abs=1.5)
+
+
 def test_torus_pattern_bands():
     cells = torus_pattern()
     ids = band_ids(cells)

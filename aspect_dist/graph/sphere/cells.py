@@ -5,7 +5,8 @@
 :class:`SphereCells` holds the result: the regions with their sample views and areas, their
 adjacency across the curves with the curves' labels, the location of a view in a region, and
 the boundary pieces between regions.  The sample view of a region is, among a fine grid and the
-middle of its largest cell, the one farthest from the curves.
+middle of its largest cell, the one farthest from the curves and from the special views given
+(the axes of a surface of revolution).
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ class Region:
     area: float
 
 
-def decompose_sphere(curves: list[np.ndarray], labels: list[str], *, seed: int = 0) -> SphereCells:
+def decompose_sphere(curves: list[np.ndarray], labels: list[str], *, seed: int = 0, avoid=None) -> SphereCells:
     """Decompose the view sphere into the regions delimited by ``curves`` (Sect. 3.3).
 
     Args:
@@ -54,6 +55,8 @@ def decompose_sphere(curves: list[np.ndarray], labels: list[str], *, seed: int =
         labels: one label (the visual event kind) per curve.
         seed: seeds the random rotation of the chart; the regions do not depend on it (up to
             the polylines' discretisation).
+        avoid: ``(k, 3)`` unit views that the sample views keep away from as from the curves:
+            special views with no curve through them (the axes of a surface of revolution).
 
     Returns:
         The :class:`SphereCells`; the same input and seed give the same output.
@@ -65,7 +68,8 @@ def decompose_sphere(curves: list[np.ndarray], labels: list[str], *, seed: int =
     """
     pieces, seg_sets, label_sets = clean_curves(curves, labels)
     rotation, seg = rotated_chart(pieces, seg_sets, np.random.default_rng(seed))
-    return SphereCells(rotation, Slabs(seg), pieces, label_sets)
+    avoid = np.zeros((0, 3)) if avoid is None else np.asarray(avoid, dtype=float).reshape(-1, 3)
+    return SphereCells(rotation, Slabs(seg), pieces, label_sets, avoid)
 
 
 class SphereCells:
@@ -78,7 +82,8 @@ class SphereCells:
             only where curves meet are not adjacent); one entry per distinct triple, sorted.
     """
 
-    def __init__(self, rotation: np.ndarray, slabs: Slabs, pieces: list[np.ndarray], label_sets: list[frozenset]):
+    def __init__(self, rotation: np.ndarray, slabs: Slabs, pieces: list[np.ndarray], label_sets: list[frozenset],
+                 avoid: np.ndarray):
         """The regions of the swept chart (step 3.4; :func:`decompose_sphere` runs the steps before).
 
         Args:
@@ -86,8 +91,9 @@ class SphereCells:
             slabs: the sweep of the chart's segments.
             pieces: the curves after clean-up, ``(K, 3)`` each, original frame.
             label_sets: the label set of each index in ``slabs.seg.label_set``.
+            avoid: ``(k, 3)`` views the sample views keep away from.
         """
-        self._rotation, self._slabs = rotation, slabs
+        self._rotation, self._slabs, self._avoid = rotation, slabs, avoid
         self._pieces, self._label_sets = pieces, label_sets
         root, area, length = merged_cells(slabs)
         cell, view, clearance = self._candidate_views(root, area)
@@ -181,7 +187,7 @@ class SphereCells:
         Returns:
             ``(cell, view, clearance)``: the cell of each candidate, its view (original frame)
             and its distance to the curves (to their vertices and chord midpoints, and to the
-            segments just below and above it).
+            segments just below and above it) and to the views to avoid.
         """
         s = self._slabs
         k = np.arange(SAMPLE_GRID) + 0.5
@@ -200,9 +206,9 @@ class SphereCells:
         lo, hi = s.bounds(cell, lam)
         view = from_chart(lam, phi) @ self._rotation
         clearance = np.minimum(phi - lo, hi - phi)
-        if self._pieces:
-            mids = [(p[1:] + p[:-1]) / 2 for p in self._pieces]
-            clearance = np.minimum(clearance, cKDTree(np.concatenate(self._pieces + mids)).query(view)[0])
+        near = [self._avoid] + self._pieces + [(p[1:] + p[:-1]) / 2 for p in self._pieces]
+        if sum(map(len, near)):
+            clearance = np.minimum(clearance, cKDTree(np.concatenate(near)).query(view)[0])
         return cell, view, clearance
 
     def _edges(self, length: np.ndarray) -> list[tuple[int, int, str]]:
