@@ -80,6 +80,7 @@ THIN_REACH = 12   # edges from a branch point within which thin cycles are looke
 GAP = 2.0         # cells: a free end this close to another part of the discontinuities ends on it
 ZOOM = 8          # the refined grid's lines per pixel near an end or a branch point
 ZOOM_REACH = 3    # pixels around an end or a branch point where the grid is refined
+SEPARATIONS = 2   # times the grid is refined again around the free ends found on another curve
 JUMP = 0.1        # cells: a discontinuity's curve has a jump of the depth seen above this somewhere
 JUMP_LOW = 0.01   # cells: a smaller jump is none (a cusp's tip)
 SUBSAMPLES = 15   # lines of sight cast between two neighbours that pass near a fold
@@ -100,7 +101,9 @@ def raster_counts(surface, view, pixels: int = 200, focus=None) -> tuple[int, in
     branch points (counted by degree − 2), after dropping branches and pieces shorter than
     :data:`SPUR` cells; an arc
     that passes behind another stops within a cell of it on the grid, so an end within
-    :data:`GAP` cells of another part of the curves is a junction too.
+    :data:`GAP` cells of another part of the curves is a junction too — once the grid has been
+    refined around it :data:`SEPARATIONS` times more: an arc that passes behind another stays
+    on it at every scale, while a cusp's tip beside another arc parts from it.
 
     The grid has ``pixels`` lines across the image's extent, then lines :data:`ZOOM` times
     denser within :data:`ZOOM_REACH` pixels of every end and branch point found on it, and of
@@ -146,6 +149,15 @@ def visible_contour(surface, view, pixels: int = 200, focus=None):
     spots += [np.array([axes[0][p] + h / 2, axes[1][q] + h / 2]) for (p, q), d in G.degree() if d != 2]
     if spots:
         axes = [_refined(axes[k], [c[k] for c in spots], h, _spacings(spots, h)) for k in range(2)]
+        R, fold = _roots(caster, centre, basis, V, *axes, near)
+        G = _discontinuities(R, fold, axes, h, cast)
+    for _ in range(SEPARATIONS):          # a cusp beside another arc parts from it on a finer grid
+        touching = [(p, q) for (p, q), d in G.degree() if d == 1 and _ends_on_another(G, (p, q))]
+        if not touching:
+            break
+        corners = [np.array([axes[0][p:p + 2].mean(), axes[1][q:q + 2].mean()]) for p, q in touching]
+        cells = [min(np.diff(axes[0][p:p + 2])[0], np.diff(axes[1][q:q + 2])[0]) for p, q in touching]
+        axes = [_refined(axes[k], [c[k] for c in corners], h, np.array(cells)) for k in range(2)]
         R, fold = _roots(caster, centre, basis, V, *axes, near)
         G = _discontinuities(R, fold, axes, h, cast)
     return G, R, axes, centre @ basis.T
