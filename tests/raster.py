@@ -103,7 +103,9 @@ def raster_counts(surface, view, pixels: int = 200, focus=None) -> tuple[int, in
     that passes behind another stops within a cell of it on the grid, so an end within
     :data:`GAP` cells of another part of the curves is a junction too — once the grid has been
     refined around it :data:`SEPARATIONS` times more: an arc that passes behind another stays
-    on it at every scale, while a cusp's tip beside another arc parts from it.
+    on it at every scale, while a cusp's tip beside another arc parts from it.  So is the grid
+    around a point where four curves meet, which no visible contour has (two arcs that run
+    closer than a cell touch there).
 
     The grid has ``pixels`` lines across the image's extent, then lines :data:`ZOOM` times
     denser within :data:`ZOOM_REACH` pixels of every end and branch point found on it, and of
@@ -151,8 +153,8 @@ def visible_contour(surface, view, pixels: int = 200, focus=None):
         axes = [_refined(axes[k], [c[k] for c in spots], h, _spacings(spots, h)) for k in range(2)]
         R, fold = _roots(caster, centre, basis, V, *axes, near)
         G = _discontinuities(R, fold, axes, h, cast)
-    for _ in range(SEPARATIONS):          # a cusp beside another arc parts from it on a finer grid
-        touching = [(p, q) for (p, q), d in G.degree() if d == 1 and _ends_on_another(G, (p, q))]
+    for _ in range(SEPARATIONS):    # a cusp beside another arc parts from it, two arcs that touch part
+        touching = [(p, q) for (p, q), d in G.degree() if d >= 4 or d == 1 and _ends_on_another(G, (p, q))]
         if not touching:
             break
         corners = [np.array([axes[0][p:p + 2].mean(), axes[1][q:q + 2].mean()]) for p, q in touching]
