@@ -80,7 +80,7 @@ THIN_REACH = 12   # edges from a branch point within which thin cycles are looke
 GAP = 2.0         # cells: a free end this close to another part of the discontinuities ends on it
 ZOOM = 8          # the refined grid's lines per pixel near an end or a branch point
 ZOOM_REACH = 3    # pixels around an end or a branch point where the grid is refined
-SEPARATIONS = 2   # times the grid is refined again around the free ends found on another curve
+SEPARATIONS = 2   # times the grid is refined again around the ends found on another curve, and where four meet
 JUMP = 0.1        # cells: a discontinuity's curve has a jump of the depth seen above this somewhere
 JUMP_LOW = 0.01   # cells: a smaller jump is none (a cusp's tip)
 SUBSAMPLES = 15   # lines of sight cast between two neighbours that pass near a fold
@@ -103,9 +103,9 @@ def raster_counts(surface, view, pixels: int = 200, focus=None) -> tuple[int, in
     that passes behind another stops within a cell of it on the grid, so an end within
     :data:`GAP` cells of another part of the curves is a junction too — once the grid has been
     refined around it :data:`SEPARATIONS` times more: an arc that passes behind another stays
-    on it at every scale, while a cusp's tip beside another arc parts from it.  So is the grid
-    around a point where four curves meet, which no visible contour has (two arcs that run
-    closer than a cell touch there).
+    on it at every scale, while a cusp's tip beside another arc parts from it.  The grid is
+    refined so around a point where four curves meet too, which no visible contour has (two
+    arcs that run closer than a cell touch there).
 
     The grid has ``pixels`` lines across the image's extent, then lines :data:`ZOOM` times
     denser within :data:`ZOOM_REACH` pixels of every end and branch point found on it, and of
