@@ -13,7 +13,8 @@ Each GRAPH_DIR is the ``--out`` directory of ``aspect-dist graph``.  For each gr
   that of the graph's region containing it (``locate``).
 
 The raster (``--pixels`` lines across the image) refines its grid around the aspect's cusps and
-junctions (features closer than a pixel), but counts on its own.  Prints a row per graph and each view that disagrees.
+junctions (features closer than a pixel), but counts on its own.  Prints a row per graph and
+each view that disagrees.
 """
 
 from __future__ import annotations

@@ -91,11 +91,7 @@ class AspectGraph:
         """The :class:`~aspect_dist.graph.sphere.SphereCells` of the regions (rebuilt from the
         boundaries and the seed for a graph read back from disk)."""
         if self._cells is None:
-            from ..surfaces.symmetry import axis_views, surface_symmetries
-            from .sphere import decompose_sphere
-
-            self._cells = decompose_sphere([b for b, _ in self.boundaries], [k for _, k in self.boundaries],
-                                           seed=self.seed, avoid=axis_views(surface_symmetries(self.surface)))
+            self._cells = _cells(self.boundaries, self.seed, self.surface)
         return self._cells
 
     # -- export -------------------------------------------------------------------------------
@@ -161,6 +157,16 @@ class AspectGraph:
                 f"{len(self.regions)} regions, {len(keys)} distinct aspects, {len(self.edges)} edges)")
 
 
+def _cells(boundaries, seed: int, surface: dict):
+    """The view sphere's cells delimited by ``boundaries`` (``(polyline, kind)``), their sample
+    views kept off the axes of revolution among the symmetries of ``surface`` (its ``to_dict``)."""
+    from ..surfaces.symmetry import axis_views, surface_symmetries
+    from .sphere import decompose_sphere
+
+    return decompose_sphere([b for b, _ in boundaries], [k for _, k in boundaries], seed=seed,
+                            avoid=axis_views(surface_symmetries(surface)))
+
+
 def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = "serial", workers=None,
                  scheduler: str | None = None, seed: int = 0, kinds=None, critical: str = "sampled", events=None,
                  completeness=None, report=None) -> AspectGraph:
@@ -188,9 +194,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
     from ..surfaces.implicit import ImplicitSurface, point_text
     from ..surfaces.parametric import ParametricSurface
     from ..surfaces.rational import RationalSurface, implicit_of
-    from ..surfaces.symmetry import axis_views, surface_symmetries
     from .occlusion import occlusion_pieces
-    from .sphere import decompose_sphere
 
     if isinstance(surface, ParametricSurface):
         raise InvalidInputError("surface: a parametric patch over a domain bounds no solid, so it has no aspect graph "
@@ -228,8 +232,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
             f"in {timings['occlusion']:.2f} s" if opaque else "occlusion: skipped (transparent)")
 
         started = time.perf_counter()
-        cells = decompose_sphere([b for b, _ in boundaries], [k for _, k in boundaries], seed=seed,
-                                 avoid=axis_views(surface_symmetries(surface.to_dict())))
+        cells = _cells(boundaries, seed, surface.to_dict())
         timings["cells"] = time.perf_counter() - started
         say(f"cells: {len(cells.regions)} regions, {len(cells.edges)} adjacencies in {timings['cells']:.2f} s")
 

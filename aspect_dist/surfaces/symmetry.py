@@ -98,4 +98,3 @@ def axis_views(symmetries: list[dict]) -> np.ndarray:
     two of equal radius (a peanut's lobes) coincide."""
     axes = [np.asarray(next(iter(d.values())), dtype=float) for d in symmetries if "axis" in d]
     return np.array([s * a / np.linalg.norm(a) for a in axes for s in (1, -1)]).reshape(-1, 3)
-

@@ -103,9 +103,9 @@ def test_visibility_is_propagated_along_the_contour(view, expected, raster):
 
 
 def test_the_raster_at_a_shallow_crossing():
-    """3.5° off the peanut's axis its two lobes' outlines, nearly equal circles, cross at a shallow angle: the
-    lobe behind shows as a crescent, and its two arcs run within a cell of each other towards each
-    T-junction, touching at corners on the raster."""
+    """3.5° off the peanut's axis its two lobes' outlines, nearly equal circles, cross at a
+    shallow angle: the lobe behind shows as a crescent, and its two arcs run within a cell of
+    each other towards each T-junction, touching at corners on the raster."""
     surface = example_surface("peanut")
     view = (-0.033414, 0.058117, -0.99775)
     a = aspect_at(surface, view)
