@@ -155,6 +155,7 @@ def visible_contour(surface, view, pixels: int = 200, focus=None):
         G = _discontinuities(R, fold, axes, h, cast)
     for _ in range(SEPARATIONS):    # a cusp beside another arc parts from it, two arcs that touch part
         touching = [(p, q) for (p, q), d in G.degree() if d >= 4 or d == 1 and _ends_on_another(G, (p, q))]
+        touching += G.graph.get("merged", [])
         if not touching:
             break
         corners = [np.array([axes[0][p:p + 2].mean(), axes[1][q:q + 2].mean()]) for p, q in touching]
@@ -315,7 +316,7 @@ def _loops_closed(G: nx.Graph) -> nx.Graph:
                     merge[n] = root
     if not merge:
         return G
-    H = nx.Graph()
+    H = nx.Graph(merged=sorted(set(merge.values())))     # where to look again, on a finer grid
     H.add_nodes_from(merge.get(n, n) for n in G.nodes)
     H.add_edges_from((merge.get(u, u), merge.get(v, v)) for u, v in G.edges if merge.get(u, u) != merge.get(v, v))
     return H
