@@ -101,11 +101,13 @@ def build_parser() -> argparse.ArgumentParser:
     events.add_argument("--kinds", default=None,
                         help="the event curves to trace, comma separated (default all: parabolic, flecnodal, "
                         "tangent_crossing, cusp_crossing, triple_point)")
-    events.add_argument("--critical", choices=("sampled", "exact", "solve", "monodromy"), default="sampled",
+    events.add_argument("--critical", choices=("sampled", "exact", "solve", "monodromy", "generic"), default="sampled",
                         help="find the critical points of each event curve from slices (default) or by "
                         "solving the critical system (exact, with sections moved from witness sets; much "
                         "slower for tangent crossings; 'solve' is its earlier name), or the same points by "
-                        "monodromy from a witness set, stopped by a trace test")
+                        "monodromy from a witness set, stopped by a trace test, or moved from the generic "
+                        "data of the surface's degree (generic; see precompute), also with sections moved "
+                        "from witness sets")
     events.add_argument("--backend", choices=BACKENDS, default="serial", help="where the solves run")
     events.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
     events.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
@@ -121,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument("--out", required=True, metavar="DIR", help="the directory to write into")
     graph.add_argument("--transparent", action="store_true", help="keep the occluded events (a transparent object)")
     graph.add_argument("--kinds", default=None, help="the event curves to trace (default all)")
-    graph.add_argument("--critical", choices=("sampled", "exact", "solve", "monodromy"), default="sampled",
+    graph.add_argument("--critical", choices=("sampled", "exact", "solve", "monodromy", "generic"), default="sampled",
                        help="how the event curves' critical points are found (see events)")
     graph.add_argument("--events", metavar="FILE", default=None,
                        help="reuse the events of an earlier run (its events.json or aspect_graph.json)")
@@ -129,6 +131,22 @@ def build_parser() -> argparse.ArgumentParser:
     graph.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
     graph.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
     graph.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+
+    precompute = sub.add_parser("precompute", help="solve the event systems of a generic surface of a degree",
+                                description="Solve every event curve's critical system for the generic surface "
+                                "of a degree (random integer coefficients, drawn from the degree and the seed), "
+                                "once; graph and events --critical generic then move every surface of that "
+                                "degree from it.  Writes generic-DEGREE-SEED.msgpack into the cache folder "
+                                "($ASPECT_DIST_CACHE, else ~/.cache/aspect-dist) or --out; a run that stops "
+                                "resumes from its checkpoints.")
+    precompute.add_argument("--degree", type=_integer_at_least(2, "degree >= 2: an"), required=True,
+                            help="the surfaces' degree")
+    precompute.add_argument("--kinds", default=None, help="the event curves (default all the degree has)")
+    precompute.add_argument("--out", metavar="DIR", default=None, help="the folder to write into")
+    precompute.add_argument("--backend", choices=BACKENDS, default="serial", help="where the paths run")
+    precompute.add_argument("--workers", type=_positive_int, default=None, help="number of workers")
+    precompute.add_argument("--scheduler", metavar="ADDR", default=None, help="a running dask scheduler")
+    precompute.add_argument("--seed", type=_seed, default=0, help="which generic surface (default 0)")
 
     aspect = sub.add_parser("aspect", help="print the aspect of a surface seen from one direction",
                             description="The aspect (contour structure) seen along a viewing direction, as JSON.")
@@ -382,6 +400,26 @@ def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
     return 0 if graph.checks["passed"] else EXIT_CHECKS
 
 
+def _precompute(args) -> int:
+    from .events.generic import precompute
+
+    kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
+    started = time.perf_counter()
+
+    def work(ex):
+        data = precompute(args.degree, executor=ex, seed=args.seed, kinds=kinds,
+                          folder=None if args.out is None else Path(args.out),
+                          report=lambda line: print(line, file=sys.stderr, flush=True))
+        for name, c in data.curves.items():
+            print(f"{name}: {len(c.solutions)} critical points, {c.paths['total']} paths, "
+                  f"{'complete' if c.complete else 'NOT proved complete'} ({c.how})")
+        print(f"degree {args.degree}, seed {args.seed}, formulation {data.formulation}: "
+              f"{time.perf_counter() - started:.1f} s")
+        return 0
+
+    return _on_executor(args, work)
+
+
 def _aspect(args) -> int:
     from .graph.contour import aspect_at
 
@@ -445,6 +483,8 @@ def main(argv=None) -> int:
             return _events(args)
         if args.command == "graph":
             return _graph(args)
+        if args.command == "precompute":
+            return _precompute(args)
         if args.command == "aspect":
             return _aspect(args)
         if args.command == "locate":

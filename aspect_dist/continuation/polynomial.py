@@ -183,6 +183,29 @@ class PolynomialSystem:
             raise SystemFormatError(f"{label} is identically zero")
         return poly
 
+    @classmethod
+    def from_polys(cls, polys: Sequence[sympy.Poly], variables, parameters=None) -> "PolynomialSystem":
+        """The system of ``sympy.Poly`` equations whose generators are ``variables`` then
+        ``parameters`` (built in a polynomial ring, as the event systems are: converting them to
+        expressions and back costs more than building them).
+
+        Raises:
+            SystemFormatError: as for the constructor.
+        """
+        system = cls.__new__(cls)
+        system.variables = _as_symbols(variables, "variables")
+        system.parameters = _as_symbols(parameters, "parameters")
+        gens = system.variables + system.parameters
+        for i, poly in enumerate(polys):
+            if tuple(poly.gens) != gens:
+                raise SystemFormatError(f"equation {i + 1}: its generators {poly.gens} are not {gens}")
+            if poly.is_zero:
+                raise SystemFormatError(f"equation {i + 1} is identically zero")
+            if not all(math.isfinite(abs(complex(c))) for c in poly.coeffs()):
+                raise SystemFormatError(f"equation {i + 1} has a coefficient that is not a finite number")
+        system.equations = tuple(polys)
+        return system
+
     # -- shape ---------------------------------------------------------------------------------
     @property
     def n_equations(self) -> int:

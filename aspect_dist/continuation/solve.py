@@ -257,7 +257,9 @@ def make_plan(system, *, seed: int = 0, start_system: str = "auto", variable_gro
         S = np.atleast_2d(np.asarray(start_solutions, dtype=np.complex128))
         if S.shape[1] != n or not np.isfinite(S).all():
             raise InvalidInputError(f"start_solutions: expected finite rows of {n} coordinates, got shape {S.shape}")
-        groups = [list(range(n))]
+        # the variables' groups, homogenized apart: a path that diverges in one group alone
+        # then ends at infinity in that group's coordinates instead of failing
+        groups = [list(range(n))] if variable_groups is None else _groups(system, variable_groups)
         plan = SolvePlan(compiled, groups, "parameter", int(seed), start_solutions=S,
                          start_parameters=p0, target_parameters=p1)
     else:
@@ -486,14 +488,15 @@ def _detours(ex, plan: SolvePlan, groups: list[list[PathResult]], targets: np.nd
 
 
 def sweep(system, start_solutions, start_parameters, targets, *, executor, seed: int = 0,
-          tracker_options: TrackerOptions | None = None) -> list[SolveResult]:
+          tracker_options: TrackerOptions | None = None, variable_groups=None) -> list[SolveResult]:
     """The solutions at ``start_parameters`` moved to each row of ``targets``, as one batch of
-    tasks on ``executor`` (every start to every target, with ``tracker_options`` if given);
-    one :class:`SolveResult` per target."""
+    tasks on ``executor`` (every start to every target, with ``tracker_options`` if given, in
+    the coordinates of ``variable_groups`` homogenized apart if given); one
+    :class:`SolveResult` per target."""
     targets = np.asarray(targets, dtype=np.complex128).reshape(len(targets), -1)
     system, plan = make_plan(system, seed=seed, start_solutions=start_solutions,
                              start_parameters=start_parameters, target_parameters=targets[0],
-                             tracker_options=tracker_options)
+                             tracker_options=tracker_options, variable_groups=variable_groups)
     groups, stats = track_all(executor, plan, np.arange(plan.n_paths), targets=targets)
     _detours(executor, plan, groups, targets)
     out = []

@@ -47,7 +47,7 @@ from .tracer import CurveTracer
 BREAK_TOL = 1e-9
 TANGENT_TOL = 1e-4     # slice points this close to a critical point on the slice (relative) are it
 SAMPLED_SLICES = 24    # slices of a trace whose critical points are found by sampling
-CRITICAL_MODES = ("exact", "solve", "monodromy", "sampled")   # "solve" is "exact"'s earlier name
+CRITICAL_MODES = ("exact", "solve", "monodromy", "sampled", "generic")   # "solve" is "exact"'s earlier name
 
 
 def parse_box(box, m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -96,7 +96,7 @@ def path_estimate(equations, variables, groups=None, faces=None, direction=None,
 
 def trace_curve(equations, variables, box, *, direction=None, groups=None, faces=None, critical: str = "exact",
                 samples: int = SAMPLED_SLICES, executor=None, backend: str = "serial", workers=None,
-                scheduler: str | None = None, seed: int = 0) -> CurveGraph:
+                scheduler: str | None = None, seed: int = 0, known_critical: dict | None = None) -> CurveGraph:
     """All real branches of ``P(X) = 0`` (``n`` equations in ``n + 1`` unknowns) inside ``box``.
 
     Args:
@@ -118,8 +118,12 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
             start paths, missing only components narrower than
             ``1 / samples`` of the box in the sweep coordinate and ``1 / SEED_SLICES`` in each of
             those variables.
+            ``"generic"`` — given as ``known_critical``.
         executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.continuation.solve`; every
             polynomial solve and every branch's march of the trace runs there.
+        known_critical: with ``critical="generic"``, the critical points found elsewhere (moved
+            from generic data, :mod:`aspect_dist.events.generic`): ``points`` ``(m, n + 1)``
+            complex, every isolated one, ``complete`` whether that is proved, ``paths`` their cost.
 
     Raises:
         SystemFormatError: an equation is invalid or not polynomial.
@@ -153,12 +157,17 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         face_indices = [names.index(str(v)) for v in faces]
     if critical not in CRITICAL_MODES:
         raise InvalidInputError(f"critical: expected one of {', '.join(CRITICAL_MODES)}, got {critical!r}")
+    if (critical == "generic") != (known_critical is not None):
+        raise InvalidInputError("known_critical: give the critical points exactly when critical is 'generic'")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
         raise InvalidInputError(f"samples: expected an integer >= 2, got {samples!r}")
     def work(ex):
         tracer = CurveTracer(system, lo, hi, sweep, ex, seed, groups, face_indices, use_witness=critical != "sampled")
         if critical == "monodromy":
             critical_points = tracer.monodromy_critical_points
+        elif critical == "generic":
+            def critical_points():
+                return tracer.given_critical_points(**known_critical)
         elif critical != "sampled":
             critical_points = tracer.critical_points
         else:
@@ -181,7 +190,7 @@ def trace_curve(equations, variables, box, *, direction=None, groups=None, faces
         graph.stats = {"paths": tracer.paths, "branches": tracer.branches, "critical_points": len(found),
                        "paths_by_step": {"critical": tracer.critical_paths, "witness_sets": witness_paths,
                                          "sections": tracer.paths - tracer.critical_paths - witness_paths},
-                       "critical": critical if critical in ("sampled", "monodromy") else "exact",
+                       "critical": critical if critical in ("sampled", "monodromy", "generic") else "exact",
                        "complex_critical_points": tracer.complex_critical, "witness_sets": witness,
                        "sections_proved_complete": sections_complete,
                        "proved_complete": tracer.critical_exact and sections_complete,

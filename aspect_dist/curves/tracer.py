@@ -130,6 +130,17 @@ class CurveTracer:
         self.complex_critical = len(distinct_rows(regular))
         return _real_points(distinct_rows(found), self.lo, self.hi)
 
+    def given_critical_points(self, points: np.ndarray, complete: bool, paths: int) -> np.ndarray:
+        """Real critical points in the box (step 1) from the complex ``points`` found elsewhere
+        (moved from generic data), with whether they are complete and the paths they cost."""
+        points = np.asarray(points, dtype=np.complex128).reshape(-1, self.system.n_variables)
+        self.critical_exact = bool(complete)
+        with self._count:
+            self.critical_paths += int(paths)
+            self.solve_paths += int(paths)
+        self.complex_critical = len(distinct_rows(points))
+        return _real_points(distinct_rows(points), self.lo, self.hi)
+
     def monodromy_critical_points(self) -> np.ndarray:
         """Real critical points of the sweep coordinate on the curve, in the box (step 1), by
         monodromy from the witness set of the sweep variable's group (:mod:`.monodromy`): as
@@ -221,6 +232,8 @@ class CurveTracer:
 
         if critical == "monodromy":     # the witness set; the loops' paths are not known before
             first = hyperplane(self.sweep)
+        elif critical == "generic":     # moved from generic data, counted there
+            first = 0
         elif critical != "sampled":
             system, vs = self.critical_system()
             first = paths(system, vs)

@@ -35,6 +35,7 @@ from ..surfaces.implicit import XYZ, ImplicitSurface
 from ..surfaces.parametric import ParametricSurface
 from ..surfaces.rational import RationalSurface
 from .equations import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
+from .generic import find_generic_data, moved_critical_points
 from .parametric import LOCAL_CURVES, check_local, parametric_event_curve
 
 MAX_TURN = np.radians(0.5)   # largest angle between consecutive directions of a view sphere polyline
@@ -258,6 +259,24 @@ def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     return events
 
 
+def _generic_data(surface, names):
+    """The generic data of an implicit surface's degree, holding the curves ``names``.
+
+    Raises:
+        InvalidInputError: the surface is not implicit, or there is no such data.
+    """
+    if not isinstance(surface, ImplicitSurface):
+        raise InvalidInputError(f"critical: 'generic' moves an implicit surface's critical points; "
+                                f"{surface.name} is {type(surface).__name__}")
+    data = find_generic_data(surface.degree)
+    needed = [n for n in names if surface.degree >= MINIMUM_DEGREE[n]]
+    missing = needed if data is None else [n for n in needed if n not in data.curves]
+    if missing:
+        raise InvalidInputError(f"critical: no generic data of degree {surface.degree} for {', '.join(missing)}; "
+                                f"compute it with aspect-dist precompute --degree {surface.degree}")
+    return data
+
+
 def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "sampled", executor=None,
                   backend: str = "serial", workers=None, scheduler: str | None = None, seed: int = 0, report=None,
                   stats=None) -> list[VisualEvent]:
@@ -273,7 +292,9 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
             :func:`~aspect_dist.curves.trace.trace_curve`): ``"sampled"`` — from slices, without the
             critical systems' start paths (for a quartic's tangent crossings 55,024 of them,
             almost all ending at infinity); ``"exact"`` (or ``"solve"``) — every root of the
-            critical system; ``"monodromy"`` — the same roots by monodromy from a witness set.
+            critical system; ``"monodromy"`` — the same roots by monodromy from a witness set;
+            ``"generic"`` — every root, moved from the generic data of the surface's degree
+            (:mod:`aspect_dist.events.generic`) by as many paths as it has, twice.
         executor, backend, workers, scheduler, seed: as for :func:`aspect_dist.continuation.solve`; every
             solve and march of every trace runs there.
         report: called with one line of text before each trace (its estimated cost) and after it.
@@ -305,6 +326,7 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     if isinstance(surface, ParametricSurface):
         check_local(names)              # before any work
     say = report or (lambda line: None)
+    data = _generic_data(surface, names) if critical == "generic" else None
 
     def trace(ex, name):
         (_, curve, why_not), = geometry.curves([name])
@@ -312,10 +334,18 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
             say(f"{name}: none ({why_not})")
             return []
         estimate = path_estimate(curve.equations, curve.variables, curve.groups, curve.faces, critical=critical)
-        say(f"{name}: about {estimate} paths to solve")
         started = time.perf_counter()
+        known = None
+        if data is not None:
+            points, moved = moved_critical_points(surface.F, name, data, ex, seed)
+            known = {"points": points, "complete": moved["complete"], "paths": moved["paths"]}
+            say(f"{name}: {len(points)} critical points moved from the generic data by {moved['paths']} paths "
+                f"({moved.get('at_infinity', 0)} at infinity, {moved.get('singular', 0)} singular, "
+                f"{moved.get('failed', 0)} failed); about {estimate} paths to solve")
+        else:
+            say(f"{name}: about {estimate} paths to solve")
         graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
-                            faces=curve.faces, critical=critical, seed=seed, executor=ex)
+                            faces=curve.faces, critical=critical, seed=seed, executor=ex, known_critical=known)
         seconds = time.perf_counter() - started
         found = _arc_events(curve, graph, geometry)
         st = graph.stats
@@ -326,6 +356,8 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
         if stats is not None:
             stats[name] = dict(st, arcs=len(graph.arcs), seconds=seconds,
                                uncertified=graph.uncertified_points.tolist())
+            if data is not None:
+                stats[name]["generic"] = moved
         return found
 
     def work(ex):
@@ -386,7 +418,7 @@ def completeness(stats: dict, critical: str) -> dict:
     curves = {name: {k: st[k] for k in ("critical", "critical_points", "complex_critical_points",
                                          "sections_proved_complete", "proved_complete", "certified_points",
                                          "uncertified_points", "uncertified", "paths", "paths_by_step", "seconds",
-                                         "witness_sets", "monodromy") if k in st}
+                                         "witness_sets", "monodromy", "generic") if k in st}
               for name, st in stats.items()}
     return {"critical_points": "sampled" if critical == "sampled" else "exact",
             "traces_proved_complete": critical != "sampled" and all(c["proved_complete"] for c in curves.values()),
