@@ -153,9 +153,9 @@ def visible_contour(surface, view, pixels: int = 200, focus=None):
         axes = [_refined(axes[k], [c[k] for c in spots], h, _spacings(spots, h)) for k in range(2)]
         R, fold = _roots(caster, centre, basis, V, *axes, near)
         G = _discontinuities(R, fold, axes, h, cast)
-    for _ in range(SEPARATIONS):    # a cusp beside another arc parts from it, two arcs that touch part
+    for k in range(SEPARATIONS):    # a cusp beside another arc parts from it, two arcs that touch part
         touching = [(p, q) for (p, q), d in G.degree() if d >= 4 or d == 1 and _ends_on_another(G, (p, q))]
-        touching += G.graph.get("merged", [])
+        touching += G.graph.get("merged", []) if k == 0 else []     # once: a sliver a cell wide widens
         if not touching:
             break
         corners = [np.array([axes[0][p:p + 2].mean(), axes[1][q:q + 2].mean()]) for p, q in touching]

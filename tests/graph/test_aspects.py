@@ -113,6 +113,17 @@ def test_the_raster_at_a_shallow_crossing():
     assert raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points])) == (0, 2, 1, 0)
 
 
+def test_the_raster_at_a_cusp_beside_the_silhouette():
+    """Seen from the squash's region 12 a contour arc comes out from behind the silhouette at
+    a T-junction and ends at a cusp 2.4e-4 further on, within a cell of the silhouette all the
+    way at 200 pixels and its first refinement: a thin cycle, refined around until it parts."""
+    surface = example_surface("squash")
+    view = (-0.4191209518083202, -0.3743663332315513, 0.8271562586948438)
+    a = aspect_at(surface, view)
+    assert (a.cusps, a.t_junctions, a.components, a.holes) == (1, 1, 1, 0)
+    assert raster_counts(surface, view, focus=np.vstack([a.cusp_points, a.junction_points])) == (1, 1, 1, 0)
+
+
 def test_a_missed_crossing_is_caught_by_the_casts(torus, monkeypatch):
     """Without one of the crossings at which the contour passes behind itself, the layers
     propagated along it disagree with its ray casts."""
