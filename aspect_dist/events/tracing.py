@@ -263,11 +263,8 @@ def _generic_data(surface, names):
     """The generic data of an implicit surface's degree, holding the curves ``names``.
 
     Raises:
-        InvalidInputError: the surface is not implicit, or there is no such data.
+        InvalidInputError: there is no such data.
     """
-    if not isinstance(surface, ImplicitSurface):
-        raise InvalidInputError(f"critical: 'generic' moves an implicit surface's critical points; "
-                                f"{surface.name} is {type(surface).__name__}")
     data = find_generic_data(surface.degree)
     needed = [n for n in names if surface.degree >= MINIMUM_DEGREE[n]]
     missing = needed if data is None else [n for n in needed if n not in data.curves]
@@ -307,6 +304,9 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     """
     from ..curves.trace import CRITICAL_MODES, path_estimate, trace_curve
 
+    if critical == "generic" and not isinstance(surface, ImplicitSurface):
+        raise InvalidInputError(f"critical: 'generic' moves an implicit surface's critical points; "
+                                f"{getattr(surface, 'name', 'this surface')} is {type(surface).__name__}")
     if isinstance(surface, RationalSurface):
         return _rational_events(surface, kinds, critical, executor, backend, workers, scheduler, seed, report, stats)
     if isinstance(surface, ImplicitSurface):
