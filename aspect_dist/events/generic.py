@@ -29,6 +29,7 @@ system's paths (35,776 BKK paths for a quartic's tangent crossings) are paid onc
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import time
@@ -123,6 +124,7 @@ def _patch(n: int, seed: int) -> np.ndarray:
     return np.random.default_rng([seed, n, 7]).normal(size=n)
 
 
+@functools.lru_cache(maxsize=None)
 def formulation_hash(degree: int) -> str:
     """A hash of every event curve's critical system built for :func:`reference_surface`: the
     same formulation gives the same systems, exactly."""
@@ -256,11 +258,12 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
         curve = _curve(name, F0)
         system = critical_system(curve.equations, curve.variables, SWEEP, _patch(len(curve.equations), seed))
         groups = _groups(curve, system)
+        checkpoint = folder / f"{data_name(degree, seed)}.{name}.checkpoint"
         started = time.perf_counter()
         # the multihomogeneous start of the curve's groups and v: the mixed cells of a dense
         # system of this size are out of reach, and its count is within a few times the BKK bound
         result = solve(system, executor=executor, seed=seed, start_system="multihomogeneous", variable_groups=groups,
-                       tracker_options=CURVE_TRACKING, checkpoint=folder / f"{data_name(degree, seed)}.{name}.checkpoint",
+                       tracker_options=CURVE_TRACKING, checkpoint=checkpoint,
                        max_paths=10 ** 7)
         paths = _accounted(result)
         X = result.solutions(only_nonsingular=True)
@@ -287,7 +290,6 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
         data.curves[name] = CriticalData(system.variable_names, X, paths, complete, result.start_system,
                                          time.perf_counter() - started, how)
         data.save(path)
-        checkpoint = folder / f"{data_name(degree, seed)}.{name}.checkpoint"
         if checkpoint.exists():
             checkpoint.unlink()
         say(f"{name}: {len(X)} critical points from {paths['total']} paths ({result.start_system}; "
