@@ -10,7 +10,10 @@ warm-up solve in that process so that no row pays for compiling the kernels; the
 * ``run`` — from then to the merged result: what the speed-up is computed on;
 * ``stop`` — shutting the backend down (closing a ``LocalCluster`` we started);
 * ``tracking`` — seconds the workers spent inside path-tracking tasks, summed;
-* ``overhead`` — ``run - tracking / workers``: time not spent tracking, per worker.
+* ``overhead`` — ``run - tracking / workers``: time not spent tracking, per worker;
+* ``bound`` — on the 1-worker row of each backend, what the machine gives two workers: two
+  1-worker runs side by side take ``T_pair`` each (the mean of the two), and no scheduler can
+  beat ``2 T_1 / T_pair`` on 2 workers; ``of bound`` is the 2-worker speed-up's share of it.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from measured import launch
+from measured import launch, launch_together
 
 
 def measure(backend: str, workers: int, name: str) -> dict | None:
@@ -49,6 +52,13 @@ def best(backend: str, workers: int, name: str, repeat: int) -> dict:
     return min(runs, key=lambda st: st["run_seconds"])
 
 
+def pair(backend: str, name: str, repeat: int) -> float:
+    """``T_pair``: the mean run time of two 1-worker runs side by side (the fastest pair of
+    ``repeat``)."""
+    runs = [launch_together(__file__, [name, "--measure", backend, "1"], backend, 1) for _ in range(repeat)]
+    return min(sum(st["run_seconds"] for st in both) / len(both) for both in runs)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("system", nargs="?", default="cyclic7")
@@ -66,18 +76,21 @@ def main() -> None:
     serial = best("serial", 1, args.system, args.repeat)
     print(f"{args.system}: serial reference {serial['run_seconds']:.2f} s, {serial['roots']} roots")
     print(f"{'backend':10} {'workers':>7} {'start s':>8} {'run s':>7} {'stop s':>7} {'tracking s':>10} "
-          f"{'overhead s':>10} {'overhead %':>10} {'speed-up':>8} {'roots':>6}")
+          f"{'overhead s':>10} {'overhead %':>10} {'speed-up':>8} {'bound':>6} {'of bound':>8} {'roots':>6}")
     for backend in args.backends:
-        base = None
+        base, bound = None, float("nan")
         for w in args.workers:
             st = best(backend, w, args.system, args.repeat)
             run = st["run_seconds"]
             overhead = run - st["tracking_seconds"] / st["workers"]
             base = run if base is None else base
             one = base if args.workers[0] == 1 else float("nan")
+            if w == 1:
+                bound = 2 * run / pair(backend, args.system, args.repeat)
+            share = base / run / bound if w == 2 else float("nan")
             print(f"{backend:10} {st['workers']:7d} {st['startup_seconds']:8.2f} {run:7.2f} "
                   f"{st['teardown_seconds']:7.2f} {st['tracking_seconds']:10.2f} {overhead:10.2f} {100 * overhead / one:9.1f}% "
-                  f"{base / run:8.2f} {st['roots']:6d}")
+                  f"{base / run:8.2f} {bound if w == 1 else float('nan'):6.2f} {100 * share:7.0f}% {st['roots']:6d}")
 
 
 if __name__ == "__main__":

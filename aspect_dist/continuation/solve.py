@@ -306,6 +306,9 @@ def _start_plan(system: PolynomialSystem, compiled: CompiledSystem, start_system
         count = partition_count(compiled, given)
         if count < counts["multihomogeneous"]:
             counts.update(multihomogeneous=count, groups=given)
+    if start_system == "polyhedral" and counts["polyhedral"] is None:
+        raise InvalidInputError(f"start_system: the polyhedral start is out of reach for this system "
+                                f"({counts['polyhedral_refused']}); take 'multihomogeneous' or 'auto'")
     if start_system == "auto":
         start_system = choose(counts)
     groups = counts["groups"] if start_system == "multihomogeneous" else [list(range(n))]

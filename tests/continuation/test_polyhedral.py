@@ -118,6 +118,22 @@ def test_a_search_split_into_tasks_finds_the_same_cells_with_the_same_work():
             mixed_cells(supports, lifting, budget=budget - 1, executor=ex)
 
 
+def test_a_search_whose_constraints_outgrow_memory_is_refused_before_it_allocates(monkeypatch):
+    from aspect_dist.continuation.start import mixed_cells as module
+    system = ad.example_system("cyclic6")
+    supports = supports_of(system)
+    lifting = random_liftings(supports, np.random.default_rng(3))
+    monkeypatch.setattr(module, "MEMORY", 1000)             # bytes: cyclic-6's constraints take more
+    monkeypatch.setattr(module, "_edge_arrays", lambda *a: pytest.fail("allocated"))
+    with pytest.raises(BudgetExceeded, match="GiB"):
+        mixed_cells(supports, lifting)
+    counts = root_counts(system.compile(), np.random.default_rng(0), bounded=True)
+    assert counts["polyhedral"] is None and "GiB" in counts["polyhedral_refused"]
+    assert choose(counts) in ("total_degree", "multihomogeneous")       # auto goes on without it
+    with pytest.raises(ad.InvalidInputError, match="start_system: the polyhedral start is out of reach"):
+        ad.solve(system, start_system="polyhedral")
+
+
 def test_zero_coordinates_are_ruled_out_only_where_an_equation_forces_it():
     assert nonzero_at_roots(ad.example_system("cyclic7").compile()).all()      # x1 ... x7 = 1
     assert not nonzero_at_roots(ad.example_system("katsura5").compile()).any()

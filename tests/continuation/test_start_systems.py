@@ -62,3 +62,42 @@ def test_product_form_start_matches_the_expanded_start():
     X0 = product.patches.project(start.solutions(np.arange(start.n_paths)))
     segment = LineSegment(np.zeros(len(X0)), np.full(len(X0), 0.9))
     assert np.allclose(track(product, X0, segment).X, track(expanded, X0, segment).X, atol=1e-9)
+
+
+def _coefficient(D, sizes):
+    """The Bézout number as sympy reads it off the expanded product ``∏_i Σ_g D[i, g] z_g``."""
+    import sympy
+    z = sympy.symbols(f"z0:{len(sizes)}")
+    product = sympy.Poly(sympy.prod(sum(int(d) * zg for d, zg in zip(row, z)) for row in D), *z)
+    return int(product.coeff_monomial(sympy.prod(zg ** int(k) for zg, k in zip(z, sizes))))
+
+
+def test_the_compiled_bezout_number_is_the_coefficient_of_the_product():
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        sizes = rng.integers(1, 4, size=rng.integers(1, 5))
+        D = rng.integers(0, 4, size=(sizes.sum(), len(sizes)))
+        assert bezout_number(D, sizes) == _coefficient(D, sizes)
+    # degrees whose product passes 2^62: counted in Python integers, still exact
+    D = rng.integers(20, 60, size=(12, 3))
+    assert bezout_number(D, [4, 4, 4]) == _coefficient(D, [4, 4, 4]) > 2 ** 62
+    assert bezout_number(np.ones((3, 2), np.int64), [1, 1]) == 0          # not square: no count
+
+
+def test_the_partition_search_keeps_its_counts():
+    """The best partition's Bézout number of every reference system and of the generic
+    surfaces' critical systems, as the search found them before it was compiled."""
+    import aspect_dist as ad
+    from aspect_dist.continuation.start.root_counts import best_partition
+    from aspect_dist.events import generic
+
+    known = {"cyclic5": 120, "cyclic6": 720, "cyclic7": 5040, "eco6": 48, "katsura5": 32, "katsura6": 64,
+             "katsura7": 128, "katsura8": 256, "katsura11": 2048, "noon3": 27}
+    for name, count in known.items():
+        assert best_partition(ad.example_system(name).compile())[0] == count, name
+    assert best_partition(ad.example_system("eco6").compile())[1] == [[0, 1, 3, 4, 5], [2]]
+    for degree, name, count in ((3, "parabolic", 126), (4, "parabolic", 480), (4, "flecnodal", 3328),
+                                (4, "tangent_crossing", 74592)):
+        curve = generic._curve(name, generic.generic_surface(degree))
+        system = generic.critical_system(curve.equations, curve.variables, 0, generic._patch(len(curve.equations), 0))
+        assert best_partition(system.compile())[0] == count, (degree, name)

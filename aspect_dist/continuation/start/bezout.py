@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import numba
 import numpy as np
 
 from ...errors import InvalidInputError
@@ -31,9 +32,74 @@ def group_columns(groups: Sequence[Sequence[int]], n: int) -> list[np.ndarray]:
 
 def bezout_number(multidegrees: np.ndarray, sizes: Sequence[int]) -> int:
     """The multi-homogeneous Bézout number: the coefficient of ``∏ α_g^{|g|}`` in
-    ``∏_i Σ_g D[i, g] α_g`` (counted equation by equation over the groups' remaining sizes)."""
-    counts = {tuple(sizes): 1}
-    for row in np.asarray(multidegrees, dtype=np.int64):
+    ``∏_i Σ_g D[i, g] α_g``, by a dynamic programme over the equations whose states are the
+    groups' remaining sizes (at most ``∏ (|g| + 1)`` of them: 4096 for 12 singletons), compiled;
+    in Python integers where the count could pass 2^62."""
+    D = np.ascontiguousarray(multidegrees, dtype=np.int64).reshape(-1, len(sizes))
+    sizes = np.asarray(sizes, dtype=np.int64)
+    if len(D) != sizes.sum():
+        return 0
+    if np.prod(D.sum(axis=1), dtype=np.float64) < 2.0 ** 62:      # no count can overflow
+        return int(_bezout_kernel(D, sizes))
+    return _bezout_exact(D, tuple(int(k) for k in sizes))
+
+
+@numba.njit(cache=True, nogil=True)
+def _bezout_kernel(D, sizes):
+    """:func:`bezout_number` in int64.  A state is the mixed-radix number of the remaining sizes;
+    after ``i`` equations only the states of ``Σ_g left_g = n - i`` are reached, so each equation
+    visits that level alone (``Σ_i C(12, i) = 4096`` visits in all for 12 singletons, not
+    ``12 · 4096``), and moves each count one level down, in place."""
+    m = sizes.size
+    radix = np.empty(m, np.int64)
+    total = 1
+    for g in range(m):
+        radix[g] = total
+        total *= sizes[g] + 1
+    digits = np.empty((total, m), np.int64)
+    level = np.empty(total, np.int64)
+    n = D.shape[0]
+    starts = np.zeros(n + 2, np.int64)
+    digit = np.zeros(m, np.int64)
+    height = 0
+    for state in range(total):          # an odometer: no division in the loop
+        digits[state] = digit
+        level[state] = height
+        starts[height + 1] += 1
+        g = 0
+        while g < m and digit[g] == sizes[g]:
+            height -= digit[g]
+            digit[g] = 0
+            g += 1
+        if g < m:
+            digit[g] += 1
+            height += 1
+    for h in range(n + 1):
+        starts[h + 1] += starts[h]
+    order = np.empty(total, np.int64)          # the states level by level (a counting sort)
+    filled = starts[:-1].copy()
+    for state in range(total):
+        order[filled[level[state]]] = state
+        filled[level[state]] += 1
+    A = np.zeros(total, np.int64)
+    A[total - 1] = 1                   # every group's whole size left
+    for i in range(n):
+        for k in range(starts[n - i], starts[n - i + 1]):
+            state = order[k]
+            ways = A[state]
+            if ways == 0:
+                continue
+            A[state] = 0
+            for g in range(m):
+                if D[i, g] and digits[state, g]:
+                    A[state - radix[g]] += ways * D[i, g]
+    return A[0]
+
+
+def _bezout_exact(D: np.ndarray, sizes: tuple) -> int:
+    """:func:`bezout_number` in Python integers, the states in a dictionary."""
+    counts = {sizes: 1}
+    for row in D:
         after: dict = {}
         for left, ways in counts.items():
             for g, d in enumerate(row):

@@ -353,7 +353,10 @@ def _edge_arrays(S, w, edges):
 
 
 class BudgetExceeded(Exception):
-    """The mixed-cell search needed more work (:func:`work_of`) than it was allowed."""
+    """The mixed-cell search needed more work (:func:`work_of`) or memory than it was allowed."""
+
+
+MEMORY = 2 ** 31        # bytes: the most the edges' constraints may take, budget or none
 
 
 def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
@@ -369,15 +372,20 @@ def mixed_cells(supports: Sequence[np.ndarray], liftings: Sequence[np.ndarray],
     """
     S = [np.asarray(s, dtype=np.float64) for s in supports]
     w = [np.asarray(v, dtype=np.float64) for v in liftings]
+    n = S[0].shape[1]
+    limit = np.iinfo(np.int64).max if budget is None else int(budget)
+    pairs = [len(s) * (len(s) - 1) // 2 for s in S]
+    work = sum(p * work_of(len(s) - 1, n) for p, s in zip(pairs, S))
+    if work + _pair_work_bound([len(s) for s in S], n) > limit:
+        raise BudgetExceeded(f"the mixed-cell search may need more than {limit} units of work")
+    size = sum(pairs) * max(len(s) for s in S) * n * 8
+    if size > MEMORY:
+        raise BudgetExceeded(f"the mixed-cell search's constraints would take {size / 2 ** 30:.3g} GiB "
+                             f"(more than {MEMORY / 2 ** 30:.3g} GiB)")
     candidates = [(i, a, b) for i, s in enumerate(S) for a in range(len(s)) for b in range(a + 1, len(s))]
     arrays = _edge_arrays(S, w, candidates)
     one = np.zeros(1, np.int64)
     lower = [[] for _ in S]
-    n = S[0].shape[1]
-    limit = np.iinfo(np.int64).max if budget is None else int(budget)
-    work = sum(work_of(len(S[i]) - 1, n) for i, _, _ in candidates)
-    if work + _pair_work_bound([len(s) for s in S], n) > limit:
-        raise BudgetExceeded(f"the mixed-cell search may need more than {limit} units of work")
     for k, e in enumerate(candidates):
         one[0] = k
         if feasible_edge(one, arrays):
