@@ -44,6 +44,7 @@ from sympy.polys.rings import ring
 
 from ..continuation.polynomial import PolynomialSystem
 from ..continuation.solve import solve, sweep
+from ..continuation.start.root_counts import best_partition, partition_count
 from ..curves.witness import CURVE_TRACKING, distinct_rows
 from ..errors import InvalidInputError
 from ..surfaces.implicit import XYZ
@@ -260,8 +261,15 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
         groups = _groups(curve, system)
         checkpoint = folder / f"{data_name(degree, seed)}.{name}.checkpoint"
         started = time.perf_counter()
-        # the multihomogeneous start of the curve's groups and v: the mixed cells of a dense
-        # system of this size are out of reach, and its count is within a few times the BKK bound
+        # a multihomogeneous start: the mixed cells of a dense system of this size are out of
+        # reach (a quartic's tangent crossings: 2.2 TiB of constraints); the partition is the
+        # curve's groups and v, or the best one found where it has fewer paths (the same
+        # quartic: 74,592 paths with mu among x, y, z, against 92,448)
+        compiled = system.compile()
+        index = [[system.variable_names.index(v) for v in g] for g in groups]
+        count, best = best_partition(compiled)
+        if count < partition_count(compiled, index):
+            groups = [[system.variable_names[j] for j in g] for g in best]
         result = solve(system, executor=executor, seed=seed, start_system="multihomogeneous", variable_groups=groups,
                        tracker_options=CURVE_TRACKING, checkpoint=checkpoint,
                        max_paths=10 ** 7)

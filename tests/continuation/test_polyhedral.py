@@ -134,6 +134,21 @@ def test_a_search_whose_constraints_outgrow_memory_is_refused_before_it_allocate
         ad.solve(system, start_system="polyhedral")
 
 
+def test_auto_skips_the_mixed_cells_where_every_newton_polytope_is_its_product_of_simplices():
+    # dense: every monomial of degree <= 2 in (x, y), and of bidegree <= (1, 1) in ({x, y}, {z})
+    dense = ["1 + x + y + x^2 + x*y + y^2", "2 - x + 3*y - x^2 + 2*x*y + y^2"]
+    counts = root_counts(ad.PolynomialSystem(dense).compile(), np.random.default_rng(0), bounded=True)
+    assert counts["polyhedral"] is None and "product of simplices" in counts["polyhedral_refused"]
+    assert choose(counts) == "total_degree" and ad.mixed_volume(dense) == counts["total_degree"] == 4
+    bilinear = ["1 + x + y + z + x*z + y*z", "2 + x - y + 3*z - x*z + y*z", "1 - x + 2*y - z + 2*x*z - y*z"]
+    counts = root_counts(ad.PolynomialSystem(bilinear).compile(), np.random.default_rng(0), bounded=True)
+    assert counts["multihomogeneous"] == 3 and counts["polyhedral"] is None
+    assert ad.mixed_volume(bilinear) == 3
+    # vertices missing (cyclic-5's x1 ... x5 has no x1^5): the search runs, and wins
+    counts = root_counts(ad.example_system("cyclic5").compile(), np.random.default_rng(0), bounded=True)
+    assert counts["polyhedral_paths"] == 70 and choose(counts) == "polyhedral"
+
+
 def test_zero_coordinates_are_ruled_out_only_where_an_equation_forces_it():
     assert nonzero_at_roots(ad.example_system("cyclic7").compile()).all()      # x1 ... x7 = 1
     assert not nonzero_at_roots(ad.example_system("katsura5").compile()).any()
