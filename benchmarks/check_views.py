@@ -12,6 +12,9 @@ Each GRAPH_DIR is the ``--out`` directory of ``aspect-dist graph``.  For each gr
   boundary of the regions: each view's ``aspect_at`` against the raster, and its key against
   that of the graph's region containing it (``locate``).
 
+Each view's judgment is appended to ``GRAPH_DIR/check_views-PIXELSpx-seedSEED.jsonl`` as it comes,
+so that a check interrupted (a large graph's takes hours) and run again judges only the rest.
+
 The raster (``--pixels`` lines across the image) refines its grid around the aspect's cusps and
 junctions (features closer than a pixel), but counts on its own.  Prints a row per graph and
 each view that disagrees.
@@ -20,6 +23,7 @@ each view that disagrees.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -59,6 +63,26 @@ def _judge(args):
     return (a.cusps, a.t_junctions, a.components, a.holes), a.key, raster, a.on_event is not None
 
 
+def _judged(pool, record: Path, phase: str, views, seed: int, pixels: int) -> list:
+    """:func:`_judge` at every view, each judgment appended to ``record`` (JSON lines) as it
+    comes: a check interrupted and run again judges only the views not yet recorded."""
+    done = {}
+    if record.exists():
+        for line in record.read_text().splitlines():
+            entry = json.loads(line)
+            if entry["phase"] == phase:
+                done[entry["index"]] = entry
+    todo = [k for k, v in enumerate(views) if k not in done or not np.allclose(done[k]["view"], v)]
+    with record.open("a") as out:
+        for k, (counts, key, raster, event) in zip(todo, pool.map(_judge, [(views[k], seed, pixels) for k in todo])):
+            done[k] = {"phase": phase, "index": k, "view": list(map(float, views[k])), "counts": [int(c) for c in counts],
+                       "key": key, "raster": [int(c) for c in raster], "event": bool(event)}
+            out.write(json.dumps(done[k]) + "\n")
+            out.flush()
+    return [(tuple(done[k]["counts"]), done[k]["key"], tuple(done[k]["raster"]), done[k]["event"])
+            for k in range(len(views))]
+
+
 def far_views(graph: AspectGraph, count: int, far: float, rng) -> np.ndarray:
     """``count`` uniform random views farther than ``far`` radians from every boundary."""
     curve = np.concatenate([np.asarray(b) for b, _ in graph.boundaries]) if graph.boundaries else np.zeros((0, 3))
@@ -77,8 +101,9 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int, pixe
     name = graph.surface.get("name")
     started = time.perf_counter()
     pool = ProcessPoolExecutor(workers, initializer=_load, initargs=(graph.surface,))
+    record = directory / f"check_views-{pixels}px-seed{seed}.jsonl"
     samples = [r.sample_view for r in graph.regions]
-    judged = list(pool.map(_judge, [(V, graph.seed, pixels) for V in samples]))
+    judged = _judged(pool, record, "region", samples, graph.seed, pixels)
     region_ok = [_counts(r.aspect_dict()) == raster for r, (_, _, raster, _) in zip(graph.regions, judged)]
     large = [r.area > LARGE for r in graph.regions]
     for r, ok, (_, _, raster, _) in zip(graph.regions, region_ok, judged):
@@ -87,7 +112,7 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int, pixe
                   f"view {np.round(r.sample_view, 6).tolist()}")
     V = far_views(graph, views, np.radians(far), np.random.default_rng(seed))
     located = graph.locate_many(V)
-    judged = list(pool.map(_judge, [(v, graph.seed, pixels) for v in V]))
+    judged = _judged(pool, record, "random", V, graph.seed, pixels)
     pool.shutdown()
     raster_ok = key_ok = on_event = 0
     for v, r, (counts, key, raster, event) in zip(V, located, judged):
