@@ -64,8 +64,6 @@ def best_partition(system: CompiledSystem) -> tuple[int, list[list[int]]]:
     one column of degrees and one :func:`.bezout.bezout_number` (compiled): katsura-11's 286
     trials take milliseconds."""
     n = system.n_variables
-    E = system.exponents[:, :n]
-    starts = system.equation_starts[:-1]
     if n <= EXHAUSTIVE_VARIABLES:
         best = None
         for groups in _partitions(list(range(n))):
@@ -73,9 +71,9 @@ def best_partition(system: CompiledSystem) -> tuple[int, list[list[int]]]:
             if best is None or key < best[0]:
                 best = (key, groups)
         return best[0][0], sorted(sorted(g) for g in best[1])
-    degree = lambda sums: np.maximum.reduceat(sums, starts, axis=0)
+    degree = lambda sums: np.maximum.reduceat(sums, system.equation_starts[:-1], axis=0)
     groups = [[j] for j in range(n)]
-    sums = E.astype(np.int64)                  # per term, the exponent sum of each group
+    sums = system.exponents[:, :n].astype(np.int64)     # per term, the exponent sum of each group
     D = degree(sums)
     # a merge never raises an equation's degree sum (the max of a sum is at most the sum of the
     # maxima), so where the singletons' product fits in int64 every count does: call the kernel
