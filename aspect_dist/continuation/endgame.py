@@ -19,7 +19,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from .linalg import condition_numbers, max_norm
+from .linalg import batched_solve, condition_numbers, max_norm
 from .tracker import ArcSegment, LineSegment, TrackerOptions, TrackStatus, relative_distance, track
 
 
@@ -78,6 +78,11 @@ class EndgameOptions:
 # Endgame segments (short lines in s, arcs of 2π/M) are tracked with steps up to the whole segment;
 # where a stall is the expected sign of a singular endpoint, steps stop shrinking at LOCAL_MIN_STEP.
 LOCAL_INITIAL_STEP, LOCAL_MAX_STEP, LOCAL_MIN_STEP = 0.25, 1.0, 1e-4
+# a Cauchy estimate may be the mean of two close roots (:func:`_far_from_its_estimate`): each
+# path is then tracked straight on in at most BESIDE_MAX_STEPS steps, and a regular root it
+# reaches farther than APART (relative) from the estimate is its endpoint (closer, the
+# two are one double root to the precision of the estimate)
+APART, BESIDE_MAX_STEPS = 1e-6, 200
 
 
 class EndStatus(IntEnum):
@@ -155,12 +160,31 @@ def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOp
     return estimate, winding, steps
 
 
-def _finish_directly(homotopy, X, V, opts: EndgameOptions, topts: TrackerOptions):
-    """Track straight to ``t = 1`` with a small step budget; returns the indices of the paths
-    that arrived at a well-conditioned (regular) endpoint, those endpoints, and the steps taken."""
+def _far_from_its_estimate(homotopy, X, opts: EndgameOptions) -> np.ndarray:
+    """Rows of ``X`` (Cauchy estimates of winding number above 1) where Newton's first step on
+    ``H(·, 1)`` is longer than ``APART / max_winding`` (relative).  Towards a root of
+    multiplicity ``m`` each Newton step is ``(m − 1)/m`` of the one before, so from an accurate
+    estimate of a singular endpoint the steps add up to less than ``APART``.  A longer
+    one says the loops went around a point where two paths meet just off ``t = 1`` — two
+    distinct roots close together (katsura-11 has a pair 1.3e-3 apart) — and returned their
+    mean, where the Jacobian is nearly singular."""
+    if not X.shape[0]:
+        return np.zeros(0, dtype=bool)
+    H, HX, _ = homotopy.evaluate(X, np.ones(X.shape[0], dtype=np.complex128))
+    with np.errstate(all="ignore"):
+        step = batched_solve(HX, H[:, :, None])[:, :, 0]     # NaN where singular: not far
+        return max_norm(step) > APART * max_norm(X) / opts.max_winding
+
+
+def _finish_directly(homotopy, X, V, radius: float, opts: EndgameOptions, topts: TrackerOptions, max_steps: int):
+    """Track from ``t = 1 - radius`` straight to ``t = 1`` in at most ``max_steps`` steps; returns
+    the indices of the paths that arrived at a well-conditioned (regular) endpoint, those
+    endpoints, and the steps taken."""
     B = X.shape[0]
-    direct = track(homotopy, X, LineSegment(np.full(B, 1 - opts.start_radius), np.ones(B)),
-                   replace(topts, max_steps=opts.direct_max_steps), V)
+    if not B:
+        return np.zeros(0, dtype=np.int64), X, np.zeros(0, dtype=np.int64)
+    direct = track(homotopy, X, LineSegment(np.full(B, 1 - radius), np.ones(B)),
+                   replace(topts, max_steps=max_steps), V)
     done = np.flatnonzero(direct.status == TrackStatus.DONE)
     if done.size:
         done = done[row_scaled_condition(homotopy, direct.X[done]) < opts.regular_condition]
@@ -179,7 +203,7 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
     status = np.full(B, EndStatus.FAILED, dtype=np.int8)
     winding = np.zeros(B, dtype=np.int64)
     steps = np.zeros(B, dtype=np.int64)
-    regular, end, steps[:] = _finish_directly(homotopy, X, V, opts, topts)
+    regular, end, steps[:] = _finish_directly(homotopy, X, V, opts.start_radius, opts, topts, opts.direct_max_steps)
     out[regular], status[regular], winding[regular] = end, EndStatus.REGULAR, 1
 
     pending = np.flatnonzero(status != EndStatus.REGULAR)
@@ -219,6 +243,16 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
         out[pending[converged]] = estimate[agree]
         status[pending[converged]] = EndStatus.CAUCHY
         winding[pending[converged]] = w[agree]
+        # beside two close roots each path goes straight on to its own, past the point where
+        # the two meet (off the real segment); there the loops' mean was no endpoint
+        beside = np.flatnonzero(agree & (w > 1))
+        beside = beside[_far_from_its_estimate(homotopy, estimate[beside], opts)]
+        arrived, end, direct_steps = _finish_directly(homotopy, current[looping[beside]], tangent[looping[beside]],
+                                                      radius, opts, topts, BESIDE_MAX_STEPS)
+        steps[pending[looping[beside]]] += direct_steps
+        apart = relative_distance(end, estimate[beside[arrived]]) > APART   # else one double root
+        arrived = pending[looping[beside[arrived[apart]]]]
+        out[arrived], status[arrived], winding[arrived] = end[apart], EndStatus.REGULAR, 1
         # a path that stalls while diverging is at infinity
         lost = ~alive & (radius <= opts.stall_radius) & (nu_prev > opts.valuation_min)
         status[pending[lost]] = EndStatus.INFINITE

@@ -50,6 +50,18 @@ def test_close_distinct_roots_are_not_merged():
         assert abs(xs[1] - xs[0] - gap) < 1e-3 * gap
 
 
+def test_loops_around_two_close_roots_are_no_singular_endpoint():
+    """Two roots 1e-5 to 3e-4 apart whose paths meet just off t = 1: the Cauchy loops at the
+    first radii go around that point, close after two turns and agree on the roots' mean (a
+    false double root, as katsura-11 showed); each path goes straight on to its own root."""
+    for gap in (3e-4, 1e-4, 1e-5):
+        for seed in range(3):
+            r = ad.solve([f"(x - 0.3)*(x - 0.3 - {gap})*(x + 0.5)", "y - x"], seed=seed)
+            assert r.n_nonsingular == 3 and r.n_singular == 0, (gap, seed)
+            xs = np.sort(r.solutions()[:, 0].real)
+            assert np.allclose(xs, [-0.5, 0.3, 0.3 + gap], rtol=0, atol=1e-3 * gap)
+
+
 def test_solutions_at_infinity():
     r = ad.solve(["x*y - 1", "x - 2"], start_system="total_degree")   # Bezout 2: one path to infinity
     assert r.summary() == {"paths": 2, "nonsingular": 1, "singular": 0, "at_infinity": 1, "failed": 0, "real": 1}

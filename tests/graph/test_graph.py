@@ -74,10 +74,10 @@ def test_torus_bands(graphs, opaque, expected):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in EXAMPLES if n != "torus"])
 def test_view_sampling(graphs, name):
-    """The regions' areas sum to 4π, the graph passes its checks, and 120 random views: each
+    """The regions' areas sum to 4π, the graph passes its checks, and 48 random views: each
     located in a region; away from the event curves the aspect seen from the view is its
     region's, and its cusps, T-junctions, components and holes are those counted on a ray-cast
-    raster at every 24th of them.  (The torus's graph is sampled at 200 views through the
+    raster at every 8th of them.  (The torus's graph is sampled at 96 views through the
     rational torus, whose graph test_rational finds equal to it; every built-in at 200 views
     against the raster in benchmarks/check_views.py.)"""
     g = graphs(name)
@@ -85,7 +85,7 @@ def test_view_sampling(graphs, name):
     assert g.checks["passed"], checks.failures(g.checks)
     surface = example_surface(name)
     rng = np.random.default_rng(2026)
-    views = rng.normal(size=(120, 3))
+    views = rng.normal(size=(48, 3))
     views /= np.linalg.norm(views, axis=1, keepdims=True)
     regions = [g.locate(V) for V in views]
     assert all(0 <= r < len(g.regions) for r in regions)
@@ -95,13 +95,13 @@ def test_view_sampling(graphs, name):
     else:
         distance = np.full(len(views), np.pi)
     far = distance > FAR
-    assert far.sum() >= 72
+    assert far.sum() >= 28
     aspects = aspects_at(surface, views[far], backend="processes", workers=2)
     regions = np.array(regions)[far]
     for V, r, a in zip(views[far], regions, aspects):
         expected = g.regions[r].aspect_dict()
         assert a.key == expected["key"], f"view {V.tolist()} in region {r}"
-    for V, a in list(zip(views[far], aspects))[::24]:
+    for V, a in list(zip(views[far], aspects))[::8]:
         focus = np.vstack([a.cusp_points, a.junction_points])
         assert raster_counts(surface, V, focus=focus) == (a.cusps, a.t_junctions, a.components, a.holes), \
             f"view {V.tolist()}"

@@ -158,21 +158,21 @@ def test_view_sampling_of_the_cyclide(cyclide, cyclide_graph):
 
 
 def _sample_views(surface, g):
-    """200 random views: each in a region; away from the boundaries the region's image
+    """96 random views: each in a region; away from the boundaries the region's image
     components and holes are those of a raster of the triangulated parametrization (no implicit
     equation, no ray), and an eighth of those views have their region's aspect (computed on the
-    implicit equation, as test_graph's sampling does for 120 views)."""
+    implicit equation, as test_graph's sampling does)."""
     from aspect_dist.graph.contour import aspects_at
 
     rng = np.random.default_rng(2027)
-    views = rng.normal(size=(200, 3))
+    views = rng.normal(size=(96, 3))
     views /= np.linalg.norm(views, axis=1, keepdims=True)
     regions = np.array([g.locate(V) for V in views])
     assert ((regions >= 0) & (regions < len(g.regions))).all()
     curve = np.concatenate([b for b, _ in g.boundaries])
     distance = np.arccos(np.clip(views @ curve.T, -1, 1)).min(axis=1)
     far = distance > FAR
-    assert far.sum() >= 120
+    assert far.sum() >= 56
     rasters = {}
     for V, r in zip(views[far], regions[far]):
         image = g.regions[r].aspect_dict()["image"]

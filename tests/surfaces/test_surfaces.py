@@ -89,3 +89,30 @@ def test_decimals_in_the_equation_are_exact():
     R = sympy.Rational
     assert surface.F == sympy.expand((x + R(21, 10))**2 + 4 * y**2 + (z - R(3, 10))**2 - R(3, 2))
     assert all(isinstance(c, sympy.Rational) for c in surface.poly.coeffs())
+
+
+def test_the_compiled_roots_are_the_companion_matrices_eigenvalues():
+    """Degrees 1–6 with leading coefficients that vanish, clusters and double roots: each root
+    of :func:`polynomial_roots` lies within round-off of one of the companion matrix's, as many
+    of them are real, and a real double root (a tangent line of sight) is found real."""
+    from aspect_dist.surfaces.rays import REAL_TOL, companion_roots, polynomial_roots
+
+    rng = np.random.default_rng(7)
+    rows = []
+    for d in range(1, 7):
+        C = rng.normal(size=(400, 7))
+        C[:, d + 1:] = 0
+        C[:100, d] *= 1e-15                       # a leading coefficient below round-off: degree d - 1
+        rows.append(C)
+    for roots in ([1.0, 1.0, -2.0, 3.0], [0.5, 0.5 + 1e-9, 2.0, 2.0], [1e3, 1e-3, -1.0, 7.0]):
+        rows.append(np.pad(np.polynomial.polynomial.polyfromroots(roots), (0, 2))[None])
+    C = np.vstack(rows)
+    A, B = polynomial_roots(C), companion_roots(C)
+    assert np.array_equal(np.isnan(A), np.isnan(B))
+    distance = np.abs(np.nan_to_num(A, nan=1e300)[:, :, None] - np.nan_to_num(B, nan=-1e300)[:, None, :]).min(axis=2)
+    simple = np.abs(C[:, 1:]).max(axis=1) > 0
+    scale = 1 + np.abs(np.nan_to_num(B)).max(axis=1, keepdims=True)
+    assert (np.where(np.isnan(A), 0, distance) <= 1e-7 * scale)[simple].all()
+    real = lambda r: (np.abs(r.imag) <= REAL_TOL * (1 + np.abs(r))).sum(axis=1)
+    assert np.array_equal(real(A[:-3]), real(B[:-3]))
+    assert real(A[-3:]).tolist() == [4, 4, 4]
