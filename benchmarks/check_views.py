@@ -16,8 +16,9 @@ Each view's judgment is appended to ``GRAPH_DIR/check_views-PIXELSpx-seedSEED.js
 so that a check interrupted (a large graph's takes hours) and run again judges only the rest.
 
 The raster (``--pixels`` lines across the image) refines its grid around the aspect's cusps and
-junctions (features closer than a pixel), but counts on its own.  Prints a row per graph and
-each view that disagrees.
+junctions (features closer than a pixel), but counts on its own.  Where it disagrees with the
+aspect it is cast again with 2 and 3 times as many lines, and the finest is the judgment (the
+record keeps all three).  Prints a row per graph and each view that disagrees.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from aspect_dist.graph.contour import aspect_at
 from aspect_dist.surfaces.rational import implicit_of, surface_from_dict
 
 LARGE = 1e-3      # steradians: the regions whose sample views must all agree
+FINER = (2, 3)    # a raster that disagrees is cast again with these times as many lines
 
 
 def _counts(aspect: dict) -> tuple[int, int, int, int]:
@@ -55,32 +57,44 @@ def _load(description: dict) -> None:
 
 
 def _judge(args):
-    """``(aspect_at's counts, its key, the raster's counts, whether on an event)`` at one view."""
+    """``(aspect_at's counts, its key, the raster's counts, whether on an event, the finer
+    rasters' counts)`` at one view: where the raster disagrees with the aspect, it is cast again
+    with :data:`FINER` times as many lines, finest last (two features closer than a pixel)."""
     view, seed, pixels = args
     surface = _SURFACE["surface"]
     a = aspect_at(surface, view, seed=seed)
-    raster = raster_counts(surface, view, pixels, focus=np.vstack([a.cusp_points, a.junction_points]))
-    return (a.cusps, a.t_junctions, a.components, a.holes), a.key, raster, a.on_event is not None
+    counts = (a.cusps, a.t_junctions, a.components, a.holes)
+    focus = np.vstack([a.cusp_points, a.junction_points])
+    raster = raster_counts(surface, view, pixels, focus=focus)
+    finer = [] if raster == counts else [(k * pixels, raster_counts(surface, view, k * pixels, focus=focus))
+                                         for k in FINER]
+    return counts, a.key, raster, a.on_event is not None, finer
 
 
-def _judged(pool, record: Path, phase: str, views, seed: int, pixels: int) -> list:
-    """:func:`_judge` at every view, each judgment appended to ``record`` (JSON lines) as it
-    comes: a check interrupted and run again judges only the views not yet recorded."""
+def _judged(pool, record: Path, phase: str, views, seed: int, pixels: int, among=None) -> list:
+    """:func:`_judge` at every view (of the indices ``among`` only, if given), each judgment
+    appended to ``record`` (JSON lines) as it comes: a check interrupted and run again judges
+    only the views not yet recorded.  The judgments recorded, in the order of ``views``."""
     done = {}
     if record.exists():
         for line in record.read_text().splitlines():
             entry = json.loads(line)
             if entry["phase"] == phase:
                 done[entry["index"]] = entry
-    todo = [k for k, v in enumerate(views) if k not in done or not np.allclose(done[k]["view"], v)]
+    todo = [k for k, v in enumerate(views) if k not in done or not np.allclose(done[k]["view"], v)
+            or done[k]["raster"] != done[k]["counts"] and "finer" not in done[k]]
+    todo = todo if among is None else [k for k in todo if k in set(among)]
     with record.open("a") as out:
-        for k, (counts, key, raster, event) in zip(todo, pool.map(_judge, [(views[k], seed, pixels) for k in todo])):
+        for k, (counts, key, raster, event, finer) in zip(todo, pool.map(_judge, [(views[k], seed, pixels)
+                                                                                  for k in todo])):
             done[k] = {"phase": phase, "index": k, "view": list(map(float, views[k])), "counts": [int(c) for c in counts],
-                       "key": key, "raster": [int(c) for c in raster], "event": bool(event)}
+                       "key": key, "raster": [int(c) for c in raster], "event": bool(event),
+                       "finer": [[p, [int(c) for c in r]] for p, r in finer]}
             out.write(json.dumps(done[k]) + "\n")
             out.flush()
-    return [(tuple(done[k]["counts"]), done[k]["key"], tuple(done[k]["raster"]), done[k]["event"])
-            for k in range(len(views))]
+    return [(tuple(done[k]["counts"]), done[k]["key"], tuple(done[k]["finer"][-1][1] if done[k].get("finer")
+                                                              else done[k]["raster"]), done[k]["event"],
+             bool(done[k].get("finer"))) for k in range(len(views)) if k in done]
 
 
 def far_views(graph: AspectGraph, count: int, far: float, rng) -> np.ndarray:
@@ -103,19 +117,24 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int, pixe
     pool = ProcessPoolExecutor(workers, initializer=_load, initargs=(graph.surface,))
     record = directory / f"check_views-{pixels}px-seed{seed}.jsonl"
     samples = [r.sample_view for r in graph.regions]
-    judged = _judged(pool, record, "region", samples, graph.seed, pixels)
-    region_ok = [_counts(r.aspect_dict()) == raster for r, (_, _, raster, _) in zip(graph.regions, judged)]
     large = [r.area > LARGE for r in graph.regions]
-    for r, ok, (_, _, raster, _) in zip(graph.regions, region_ok, judged):
+    # the views the acceptance counts first: the large regions', the random ones, then the rest
+    _judged(pool, record, "region", samples, graph.seed, pixels, among=np.flatnonzero(large))
+    V = far_views(graph, views, np.radians(far), np.random.default_rng(seed))
+    _judged(pool, record, "random", V, graph.seed, pixels)
+    judged = _judged(pool, record, "region", samples, graph.seed, pixels)
+    region_ok = [_counts(r.aspect_dict()) == raster for r, (_, _, raster, _, _) in zip(graph.regions, judged)]
+    refined = sum(j[4] for j in judged)
+    for r, ok, (_, _, raster, _, _) in zip(graph.regions, region_ok, judged):
         if not ok:
             print(f"  {name} region {r.id} ({r.area:.1e} sr): graph {_counts(r.aspect_dict())}, raster {raster}, "
                   f"view {np.round(r.sample_view, 6).tolist()}")
-    V = far_views(graph, views, np.radians(far), np.random.default_rng(seed))
     located = graph.locate_many(V)
     judged = _judged(pool, record, "random", V, graph.seed, pixels)
     pool.shutdown()
     raster_ok = key_ok = on_event = 0
-    for v, r, (counts, key, raster, event) in zip(V, located, judged):
+    refined += sum(j[4] for j in judged)
+    for v, r, (counts, key, raster, event, _) in zip(V, located, judged):
         on_event += event
         raster_ok += counts == raster
         key_ok += key == graph.regions[r].aspect_dict()["key"]
@@ -123,7 +142,7 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int, pixe
             print(f"  {name} view {np.round(v, 6).tolist()} in region {r}: aspect {counts}, raster {raster}, "
                   f"region {_counts(graph.regions[r].aspect_dict())}")
     print(f"| {name} | {len(graph.regions)} | {sum(region_ok)} | {sum(o for o, l in zip(region_ok, large) if l)} of "
-          f"{sum(large)} | {views} | {raster_ok} | {key_ok} | {on_event} | {time.perf_counter() - started:.0f} |",
+          f"{sum(large)} | {views} | {raster_ok} | {key_ok} | {on_event} | {refined} | {time.perf_counter() - started:.0f} |",
           flush=True)
 
 
@@ -137,8 +156,8 @@ def main() -> None:
     parser.add_argument("--pixels", type=int, default=200, help="the raster's lines across the image")
     args = parser.parse_args()
     print("| surface | regions | sample views agreeing | regions > 1e-3 sr agreeing | random views | raster agrees "
-          "| region's key | on an event | s |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| region's key | on an event | judged on a finer raster | s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for directory in args.graphs:
         check(directory, args.views, args.far, args.seed, args.workers, args.pixels)
 
