@@ -83,7 +83,7 @@ def _judged(pool, record: Path, phase: str, views, seed: int, pixels: int, among
                 done[entry["index"]] = entry
     todo = [k for k, v in enumerate(views) if k not in done or not np.allclose(done[k]["view"], v)
             or done[k]["raster"] != done[k]["counts"] and "finer" not in done[k]]
-    todo = todo if among is None else [k for k in todo if k in set(among)]
+    todo = todo if among is None else sorted(set(todo) & set(map(int, among)))
     with record.open("a") as out:
         for k, (counts, key, raster, event, finer) in zip(todo, pool.map(_judge, [(views[k], seed, pixels)
                                                                                   for k in todo])):
