@@ -1,10 +1,11 @@
 """Speed-up and scheduling overhead of the parallel backends on 1 and 2 workers, same run.
 
-    python benchmarks/bench_distributed.py [cyclic7] [--workers 1 2]
+    python benchmarks/bench_distributed.py [cyclic7] [--backends processes dask mpi] [--wall]
 
 Each configuration runs in a fresh process (MPI ones under ``mpiexec -n W+1``), after one
-warm-up solve in that process so that no row pays for compiling the kernels; the fastest of
-``--repeat`` runs is shown.  Columns:
+warm-up solve in that process so that no row pays for compiling the kernels.  ``--repeat``
+rounds each run the 1-worker solve, two 1-worker solves side by side and the 2-worker solve, in
+that order, and the fastest of each kind is shown.  Columns:
 
 * ``start`` — bringing the backend up (pool, ``LocalCluster``, MPI executor);
 * ``run`` — from then to the merged result: what the speed-up is computed on;
@@ -14,14 +15,19 @@ warm-up solve in that process so that no row pays for compiling the kernels; the
 * ``bound`` — on the 1-worker row of each backend, what the machine gives two workers: two
   1-worker runs side by side take ``T_pair`` each (the mean of the two), and no scheduler can
   beat ``2 T_1 / T_pair`` on 2 workers; ``of bound`` is the 2-worker speed-up's share of it.
+
+With ``--wall`` the same rounds time the command a user types, ``aspect-dist solve SYSTEM
+--backend B --workers W`` (under ``mpiexec -n W+1`` for MPI), from its start to its exit: the
+speed-up and the bound then count Python's start, the imports and the backend's start and stop.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import sys
 
-from measured import launch, launch_together
+from measured import launch_together, mpiexec, wall_times
 
 
 def measure(backend: str, workers: int, name: str) -> dict | None:
@@ -46,25 +52,42 @@ def measure(backend: str, workers: int, name: str) -> dict | None:
     return st
 
 
-def best(backend: str, workers: int, name: str, repeat: int) -> dict:
-    """The fastest of ``repeat`` runs (this machine's timings vary by tens of percent)."""
-    runs = [launch(__file__, [name, "--measure", backend, str(workers)], backend, workers) for _ in range(repeat)]
-    return min(runs, key=lambda st: st["run_seconds"])
+def run_seconds(backend: str, workers: int, name: str, copies: int = 1) -> list[dict]:
+    """The in-process measurements of ``copies`` runs started side by side."""
+    return launch_together(__file__, [name, "--measure", backend, str(workers)], backend, workers, copies)
 
 
-def pair(backend: str, name: str, repeat: int) -> float:
-    """``T_pair``: the mean run time of two 1-worker runs side by side (the fastest pair of
-    ``repeat``)."""
-    runs = [launch_together(__file__, [name, "--measure", backend, "1"], backend, 1) for _ in range(repeat)]
-    return min(sum(st["run_seconds"] for st in both) / len(both) for both in runs)
+def cli_command(backend: str, workers: int, name: str) -> list[str]:
+    """``aspect-dist solve name`` on ``workers`` workers of ``backend``, as a user types it."""
+    command = [sys.executable, "-m", "aspect_dist", "solve", name, "--backend", backend]
+    return [mpiexec(), "-n", str(workers + 1), *command] if backend == "mpi" else command + ["--workers", str(workers)]
+
+
+def wall_seconds(backend: str, workers: int, name: str, copies: int = 1) -> list[dict]:
+    """The CLI's wall time, start to exit (Python's start, imports, the backend's start and
+    stop included), of ``copies`` commands started side by side."""
+    return [{"run_seconds": s} for s in wall_times([cli_command(backend, workers, name)] * copies)]
+
+
+def rounds(measure, backend: str, name: str, repeat: int) -> tuple[dict, dict, float]:
+    """``repeat`` rounds of a 1-worker run, two 1-worker runs side by side and a 2-worker run,
+    interleaved so that a drift of the machine's speed reaches all three alike; the fastest of
+    each: ``(1-worker, 2-worker, T_pair)``."""
+    one, two, pairs = [], [], []
+    for _ in range(repeat):
+        one += measure(backend, 1, name)
+        pairs.append(sum(st["run_seconds"] for st in measure(backend, 1, name, copies=2)) / 2)
+        two += measure(backend, 2, name)
+    fastest = lambda runs: min(runs, key=lambda st: st["run_seconds"])   # noqa: E731
+    return fastest(one), fastest(two), min(pairs)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("system", nargs="?", default="cyclic7")
-    parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--backends", nargs="+", default=["processes", "dask", "mpi"])
-    parser.add_argument("--repeat", type=int, default=2, help="runs per configuration; the fastest counts")
+    parser.add_argument("--repeat", type=int, default=2, help="rounds; the fastest run of each kind counts")
+    parser.add_argument("--wall", action="store_true", help="time the CLI command, start to exit")
     parser.add_argument("--measure", nargs=2, metavar=("BACKEND", "WORKERS"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.measure:
@@ -73,24 +96,32 @@ def main() -> None:
             print(json.dumps(stats))
         return
 
-    serial = best("serial", 1, args.system, args.repeat)
+    if args.wall:
+        print(f"{args.system}: CLI wall time, `{' '.join(cli_command('BACKEND', 2, args.system)[1:])}`")
+        print(f"{'backend':10} {'1 worker s':>10} {'2 workers s':>11} {'pair s':>7} {'speed-up':>8} {'bound':>6} {'of bound':>8}")
+        for backend in args.backends:
+            one, two, pair_s = rounds(wall_seconds, backend, args.system, args.repeat)
+            t1, t2 = one["run_seconds"], two["run_seconds"]
+            bound = 2 * t1 / pair_s
+            print(f"{backend:10} {t1:10.2f} {t2:11.2f} {pair_s:7.2f} {t1 / t2:8.2f} {bound:6.2f} "
+                  f"{100 * t1 / t2 / bound:7.0f}%", flush=True)
+        return
+    serial = min((st for _ in range(args.repeat) for st in run_seconds("serial", 1, args.system)),
+                 key=lambda st: st["run_seconds"])
     print(f"{args.system}: serial reference {serial['run_seconds']:.2f} s, {serial['roots']} roots")
     print(f"{'backend':10} {'workers':>7} {'start s':>8} {'run s':>7} {'stop s':>7} {'tracking s':>10} "
           f"{'overhead s':>10} {'overhead %':>10} {'speed-up':>8} {'bound':>6} {'of bound':>8} {'roots':>6}")
     for backend in args.backends:
-        base, bound = None, float("nan")
-        for w in args.workers:
-            st = best(backend, w, args.system, args.repeat)
+        one, two, pair_s = rounds(run_seconds, backend, args.system, args.repeat)
+        bound = 2 * one["run_seconds"] / pair_s
+        for st in (one, two):
             run = st["run_seconds"]
             overhead = run - st["tracking_seconds"] / st["workers"]
-            base = run if base is None else base
-            one = base if args.workers[0] == 1 else float("nan")
-            if w == 1:
-                bound = 2 * run / pair(backend, args.system, args.repeat)
-            share = base / run / bound if w == 2 else float("nan")
+            speed = one["run_seconds"] / run
+            shown = f"{bound:6.2f} {'':8}" if st is one else f"{'':6} {100 * speed / bound:7.0f}%"
             print(f"{backend:10} {st['workers']:7d} {st['startup_seconds']:8.2f} {run:7.2f} "
-                  f"{st['teardown_seconds']:7.2f} {st['tracking_seconds']:10.2f} {overhead:10.2f} {100 * overhead / one:9.1f}% "
-                  f"{base / run:8.2f} {bound if w == 1 else float('nan'):6.2f} {100 * share:7.0f}% {st['roots']:6d}")
+                  f"{st['teardown_seconds']:7.2f} {st['tracking_seconds']:10.2f} {overhead:10.2f} "
+                  f"{100 * overhead / one['run_seconds']:9.1f}% {speed:8.2f} {shown} {st['roots']:6d}", flush=True)
 
 
 if __name__ == "__main__":

@@ -7,6 +7,8 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 ONE_THREAD = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
@@ -25,8 +27,7 @@ def launch_together(script: str, arguments: list[str], backend: str, workers: in
     speed-up any scheduler could reach on 2 workers."""
     cmd = [sys.executable, str(Path(script).resolve()), *arguments]
     if backend == "mpi":
-        mpiexec = Path(sys.executable).parent / "mpiexec"
-        cmd = [str(mpiexec) if mpiexec.exists() else shutil.which("mpiexec"), "-n", str(workers + 1)] + cmd
+        cmd = [mpiexec(), "-n", str(workers + 1)] + cmd
     env = dict(os.environ, **ONE_THREAD)
     procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
              for _ in range(copies)]
@@ -37,3 +38,31 @@ def launch_together(script: str, arguments: list[str], backend: str, workers: in
             sys.exit(f"{' '.join(cmd)} failed:\n{stderr}")
         out.append(json.loads(stdout.strip().splitlines()[-1]))
     return out
+
+
+def mpiexec() -> str:
+    """``mpiexec`` beside this Python (the ``mpich`` wheel's), else the one on the PATH."""
+    beside = Path(sys.executable).parent / "mpiexec"
+    return str(beside) if beside.exists() else shutil.which("mpiexec")
+
+
+def wall_times(commands: list[list[str]]) -> list[float]:
+    """The commands started side by side, one thread per process; each one's seconds from its
+    start to its exit."""
+    env = dict(os.environ, **ONE_THREAD)
+    logs = [tempfile.TemporaryFile("w+") for _ in commands]       # no pipe to fill and block on
+    started = time.perf_counter()
+    procs = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log, text=True, env=env)
+             for cmd, log in zip(commands, logs)]
+    seconds = [0.0] * len(procs)
+    waiting = dict(enumerate(procs))
+    while waiting:
+        for k, proc in list(waiting.items()):
+            if proc.poll() is not None:
+                seconds[k] = time.perf_counter() - started
+                del waiting[k]
+                if proc.returncode != 0:
+                    logs[k].seek(0)
+                    sys.exit(f"{' '.join(commands[k])} failed:\n{logs[k].read()}")
+        time.sleep(0.01)
+    return seconds

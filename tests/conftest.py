@@ -7,7 +7,7 @@ import collections
 from pathlib import Path
 
 import pytest
-from helpers import DATA, find_tool, start_cluster, stop
+from helpers import DATA, events_of, find_tool, start_cluster, stop
 
 
 def pytest_configure(config):
@@ -64,8 +64,8 @@ def torus_events():
 
 @pytest.fixture(scope="session")
 def graphs():
-    """Aspect graphs by (example, opaque), the events of each example traced once."""
-    from aspect_dist.events.tracing import visual_events
+    """Aspect graphs by (example, opaque), the events of each example traced once (the
+    tangent crossings of :data:`helpers.STORED_TANGENT_CROSSINGS` read back)."""
     from aspect_dist.graph.aspect_graph import aspect_graph
     from aspect_dist.surfaces.examples import example_surface
 
@@ -75,7 +75,7 @@ def graphs():
         if (name, opaque) not in cache:
             surface = example_surface(name)
             if name not in events:
-                events[name] = visual_events(surface, backend="processes", workers=2)
+                events[name] = events_of(name, backend="processes", workers=2)
             cache[name, opaque] = aspect_graph(surface, opaque=opaque, events=events[name],
                                                backend="processes", workers=2)
         return cache[name, opaque]

@@ -91,3 +91,31 @@ def stop(processes) -> None:
         except subprocess.TimeoutExpired:
             os.kill(p.pid, signal.SIGKILL)
             p.wait()
+
+
+# The built-ins whose tangent crossings the suite reads back instead of tracing them again (the
+# costliest trace of their graphs: minutes of both cores); every other event curve of theirs is
+# traced.  Written by
+#     python -m aspect_dist events NAME --kinds tangent_crossing --backend processes --workers 2 --out DIR
+# and DIR/events.json copied to tests/data/events/NAME-tangent-crossings.json; test_events checks
+# every point of them against the tangent-crossing conditions on the surface as it is now.  The
+# torus's tangent crossings are traced in the suite, against their closed forms.
+STORED_TANGENT_CROSSINGS = ("dimpled",)
+
+
+def events_of(name: str, **where) -> list:
+    """The visual events of the built-in ``name`` for a graph: traced on ``where`` (the backend
+    and workers of :func:`aspect_dist.events.tracing.visual_events`), its tangent crossings read
+    from ``tests/data/events`` where it has them stored."""
+    from aspect_dist.events.equations import EVENT_CURVES
+    from aspect_dist.events.tracing import load_events, visual_events
+    from aspect_dist.surfaces.examples import example_surface
+
+    if name not in STORED_TANGENT_CROSSINGS:
+        return visual_events(example_surface(name), **where)
+    traced = visual_events(example_surface(name), kinds=[k for k in EVENT_CURVES if k != "tangent_crossing"], **where)
+    return traced + load_events(stored_tangent_crossings(name))
+
+
+def stored_tangent_crossings(name: str) -> Path:
+    return DATA / "events" / f"{name}-tangent-crossings.json"

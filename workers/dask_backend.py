@@ -99,7 +99,9 @@ class DaskBackend(Backend):
         from distributed import Client
 
         # a lost scheduler is reported once, as the SolveError of a stream, not logged as well
-        logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
+        # (by the client, or by its batched stream when a send finds the connection closed)
+        for name in ("distributed.client", "distributed.batched"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
         self.pools += 1
         if self.address is None:
             self._cluster = local_cluster(self.n_workers)

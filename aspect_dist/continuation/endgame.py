@@ -244,7 +244,8 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
         status[pending[converged]] = EndStatus.CAUCHY
         winding[pending[converged]] = w[agree]
         # beside two close roots each path goes straight on to its own, past the point where
-        # the two meet (off the real segment); there the loops' mean was no endpoint
+        # the two meet (off the real segment); there the loops' mean was no endpoint, and the
+        # root the path reaches replaces it
         beside = np.flatnonzero(agree & (w > 1))
         beside = beside[_far_from_its_estimate(homotopy, estimate[beside], opts)]
         arrived, end, direct_steps = _finish_directly(homotopy, current[looping[beside]], tangent[looping[beside]],

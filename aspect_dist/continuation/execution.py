@@ -17,6 +17,7 @@ independent of how it is distributed.
 from __future__ import annotations
 
 import hashlib
+import threading
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -147,12 +148,16 @@ class Executor(ABC):
        (rank 0) runs the algorithm and :meth:`run`, the others serve tasks.
     4. :meth:`share` — after :meth:`close`, the root's value on every process of the run.
     5. :meth:`close` (or leaving a ``with`` block) — release pools and clusters it started.
+    6. ``batches``, ``tasks`` and ``task_seconds`` — how many batches and tasks it ran, and
+       the seconds spent inside the tasks, summed over the workers.
     """
 
     name = "executor"
     n_workers = 1
     rank = 0
     is_root = True
+    batches = tasks = 0
+    task_seconds = 0.0
 
     @abstractmethod
     def run(self, batch: Batch) -> Iterator[tuple[np.ndarray, dict]]: ...
@@ -175,6 +180,9 @@ class Executor(ABC):
         return False
 
 
+_COUNTING = threading.Lock()     # batches may come from several threads at once
+
+
 class InProcessExecutor(Executor):
     """Runs each batch here, in one piece (no retries, no checkpoints)."""
 
@@ -186,7 +194,10 @@ class InProcessExecutor(Executor):
                                     "aspect_dist.executor('serial'))")
         started = time.perf_counter()
         columns = batch.kind.run(batch.kind.prepare(batch.plan), batch.items, batch.options)
-        batch.stats.update(seconds=time.perf_counter() - started, tasks=1)
+        seconds = time.perf_counter() - started
+        batch.stats.update(seconds=seconds, tasks=1)
+        with _COUNTING:
+            self.batches, self.tasks, self.task_seconds = self.batches + 1, self.tasks + 1, self.task_seconds + seconds
         yield np.arange(batch.n_items), columns
 
 

@@ -63,10 +63,13 @@ class AspectGraph:
             from elsewhere without it.
         checks: what geometry forces on the graph, checked (:func:`~aspect_dist.graph.checks.check_graph`),
             or None for a graph written before the checks.
+        run: how the run used its executor: ``backend``, ``workers``, the ``batches`` and
+            ``tasks`` it ran and ``task_seconds``, the seconds spent inside tasks summed over the
+            workers (on one worker the rest of the run is what the driver did itself).
     """
 
     def __init__(self, surface: dict, opaque: bool, regions, edges, events, boundaries, seed: int, timings=None,
-                 completeness=None, checks=None):
+                 completeness=None, checks=None, run=None):
         self.surface, self.opaque = surface, opaque
         self.completeness = completeness
         self.regions, self.edges, self.events = regions, edges, events
@@ -74,6 +77,7 @@ class AspectGraph:
         self.timings = timings or {}
         self._cells = None
         self.checks = checks
+        self.run = run or {}
 
     def locate(self, view) -> int:
         """The id of the region containing the viewing direction ``view``.
@@ -104,7 +108,7 @@ class AspectGraph:
                 "events": [{k: e[k] for k in ("kind", "view_curve", "surface_curve", "contact_curves")}
                            for e in events],
                 "boundaries": [{"event": k, "view_curve": np.asarray(b).tolist()} for b, k in self.boundaries],
-                "seed": self.seed, "timings": self.timings,
+                "seed": self.seed, "timings": self.timings, **({"run": self.run} if self.run else {}),
                 **({} if self.completeness is None else {"completeness": self.completeness}),
                 **({} if self.checks is None else {"checks": self.checks})}
 
@@ -146,7 +150,7 @@ class AspectGraph:
             boundaries = [(np.array(b["view_curve"], dtype=float).reshape(-1, 3), str(b["event"]))
                           for b in d["boundaries"]]
             return cls(d["surface"], bool(d["opaque"]), regions, edges, d["events"], boundaries, int(d["seed"]),
-                       d.get("timings"), d.get("completeness"), d.get("checks"))
+                       d.get("timings"), d.get("completeness"), d.get("checks"), d.get("run"))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise InvalidInputError(f"graph: {str(path)!r} is not an aspect graph written by aspect-dist "
                                     f"(missing or malformed {exc})") from None
@@ -211,6 +215,7 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
 
     def work(ex):
         timings = {}
+        before = ex.batches, ex.tasks, ex.task_seconds
         started = time.perf_counter()
         found, complete = events, completeness
         if found is None:
@@ -249,6 +254,8 @@ def aspect_graph(surface, *, opaque: bool = True, executor=None, backend: str = 
         graph._cells = cells
         graph.checks = check_graph(graph)
         timings["checks"] = time.perf_counter() - started
+        graph.run = {"backend": ex.name, "workers": ex.n_workers, "batches": ex.batches - before[0],
+                     "tasks": ex.tasks - before[1], "task_seconds": ex.task_seconds - before[2]}
         say(f"checks: {'passed' if graph.checks['passed'] else 'FAILED'} in {timings['checks']:.2f} s")
         return graph
 

@@ -126,6 +126,22 @@ def _degrees(C: np.ndarray) -> np.ndarray:
 
 ABERTH_ITERATIONS = 200     # a row not converged after these goes to the companion matrix
 PAIR = 1e-6                 # root estimates closer than this (relative) may be one real double root
+EPS = float(np.finfo(float).eps)
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _horner(a, size_of, d, z):
+    """The monic ``p(z) = z^d + Σ_{k<d} a_k z^k``, ``p'(z)`` and ``Σ |a_k| |z|^k`` (the
+    round-off scale of evaluating ``p`` at ``z``), by Horner's rule."""
+    p = 1.0 + 0.0j
+    dp = 0.0j
+    size = 1.0
+    r = abs(z)
+    for k in range(d - 1, -1, -1):
+        dp = dp * z + p
+        p = p * z + a[k]
+        size = size * r + size_of[k]
+    return p, dp, size
 
 
 @numba.njit(cache=True, nogil=True)
@@ -141,7 +157,6 @@ def _aberth_kernel(C, degree, out):
     K = C.shape[0]
     m = C.shape[1]
     ok = np.ones(K, dtype=np.bool_)
-    eps = 2.220446049250313e-16
     a = np.empty(m)
     size_of = np.empty(m)
     z = np.empty(m, dtype=np.complex128)
@@ -173,15 +188,8 @@ def _aberth_kernel(C, degree, out):
                 if done[j]:
                     continue
                 zj = z[j]
-                p = 1.0 + 0.0j
-                dp = 0.0j
-                size = 1.0
-                r = np.sqrt(zj.real * zj.real + zj.imag * zj.imag)
-                for k in range(d - 1, -1, -1):
-                    dp = dp * zj + p
-                    p = p * zj + a[k]
-                    size = size * r + size_of[k]
-                bound = 4.0 * eps * size
+                p, dp, size = _horner(a, size_of, d, zj)
+                bound = 4.0 * EPS * size
                 if p.real * p.real + p.imag * p.imag <= bound * bound:
                     done[j] = True
                     remaining -= 1
@@ -214,7 +222,6 @@ def _real_double_roots(a, size_of, d, z):
     then that close to one with a real double root at ``t`` — a line of sight tangent to the
     surface — which double precision can only tell from a pair split by ``√ε`` into two real
     roots or two complex ones at random."""
-    eps = 2.220446049250313e-16
     for j in range(d):
         for k in range(j + 1, d):
             w = z[j] - z[k]
@@ -232,12 +239,8 @@ def _real_double_roots(a, size_of, d, z):
                 if ddp == 0:
                     break
                 t -= dp / ddp
-            p = 1.0
-            size = 1.0
-            for m in range(d - 1, -1, -1):
-                p = p * t + a[m]
-                size = size * abs(t) + size_of[m]
-            if abs(p) <= 16.0 * eps * size and abs(t - 0.5 * (z[j] + z[k]).real) <= abs(w) + PAIR * (1.0 + abs(t)):
+            p, _, size = _horner(a, size_of, d, complex(t))
+            if abs(p) <= 16.0 * EPS * size and abs(t - 0.5 * (z[j] + z[k]).real) <= abs(w) + PAIR * (1.0 + abs(t)):
                 z[j] = t
                 z[k] = t
 

@@ -15,7 +15,7 @@ from aspect_dist.events.tracing import _ImplicitGeometry, events_to_json, visual
 from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.surfaces.implicit import XYZ, ImplicitSurface
 
-from helpers import tool
+from helpers import STORED_TANGENT_CROSSINGS, stored_tangent_crossings, tool
 
 LOCAL = ["parabolic", "flecnodal"]
 
@@ -259,3 +259,28 @@ def test_bad_arguments():
         visual_events(example_surface("ellipsoid"), kinds=["lips"])
     with pytest.raises(InvalidInputError, match="surface"):
         visual_events("x**2+y**2+z**2-1")
+
+
+@pytest.mark.parametrize("name", STORED_TANGENT_CROSSINGS)
+def test_the_stored_tangent_crossings_are_tangent_crossings(name):
+    """The tangent crossings the suite's graphs read back (helpers.STORED_TANGENT_CROSSINGS):
+    at every point of every arc, the surface's tangent-crossing equations as they are now hold
+    to 1e-8 at ``(X1, V, mu)``, ``X2 = X1 + mu V`` is the second contact along the view ``V``,
+    and the two are apart inside the arc."""
+    from aspect_dist.events.tracing import load_events
+    from aspect_dist.surfaces.rational import implicit_of
+
+    curve = event_curve(implicit_of(example_surface(name)), "tangent_crossing")
+    values = sympy.lambdify(curve.variables, curve.equations, "numpy")
+    events = load_events(stored_tangent_crossings(name))
+    assert events and {e.kind for e in events} == {"tangent_crossing"}
+    for e in events:
+        X1, X2 = e.contact_curves
+        V = e.view_curve
+        mu = np.einsum("ij,ij->i", X2 - X1, V)
+        assert np.allclose(X1 + mu[:, None] * V, X2, atol=1e-8)
+        # an arc may end where its contacts meet (a flecnodal point); the dimpled ball's mirror
+        # plane has three arcs of two coincident points, at its normal (0, ±1, 0)
+        assert np.abs(mu[1:-1]).min(initial=np.inf) > 1e-3
+        residual = np.array([np.broadcast_to(f, mu.shape) for f in values(*X1.T, *V.T, mu)])
+        assert np.abs(residual).max() < 1e-8, f"{name}: residual {np.abs(residual).max():.1e}"
