@@ -126,6 +126,9 @@ def test_json_graphml_and_locate_round_trip(graphs, tmp_path):
     assert {e["kind"] for e in doc["events"]} >= {"swallowtail", "tangent_crossing"}
     back = AspectGraph.read(json_path)
     assert back.checks == doc["checks"]
+    run = doc["run"]            # its steps' tasks (the events were traced apart, before)
+    assert (run["backend"], run["workers"]) == ("processes", 2) and run["tasks"] >= run["batches"] > 0
+    assert run["task_seconds"] > 0 and back.run == run
     rng = np.random.default_rng(5)
     for V in rng.normal(size=(50, 3)):
         assert back.locate(V) == g.locate(V)
