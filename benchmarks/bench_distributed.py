@@ -69,15 +69,16 @@ def wall_seconds(backend: str, workers: int, name: str, copies: int = 1) -> list
     return [{"run_seconds": s} for s in wall_times([cli_command(backend, workers, name)] * copies)]
 
 
-def rounds(measure, backend: str, name: str, repeat: int) -> tuple[dict, dict, float]:
+def rounds(timed, backend: str, name: str, repeat: int) -> tuple[dict, dict, float]:
     """``repeat`` rounds of a 1-worker run, two 1-worker runs side by side and a 2-worker run,
-    interleaved so that a drift of the machine's speed reaches all three alike; the fastest of
-    each: ``(1-worker, 2-worker, T_pair)``."""
+    each measured by ``timed`` (:func:`run_seconds` or :func:`wall_seconds`), interleaved so
+    that a drift of the machine's speed reaches all three alike; the fastest of each:
+    ``(1-worker, 2-worker, T_pair)``."""
     one, two, pairs = [], [], []
     for _ in range(repeat):
-        one += measure(backend, 1, name)
-        pairs.append(sum(st["run_seconds"] for st in measure(backend, 1, name, copies=2)) / 2)
-        two += measure(backend, 2, name)
+        one += timed(backend, 1, name)
+        pairs.append(sum(st["run_seconds"] for st in timed(backend, 1, name, copies=2)) / 2)
+        two += timed(backend, 2, name)
     fastest = lambda runs: min(runs, key=lambda st: st["run_seconds"])   # noqa: E731
     return fastest(one), fastest(two), min(pairs)
 

@@ -53,35 +53,41 @@ def graph_command(name: str, backend: str, workers: int, out: str, args) -> list
     return command + (["--workers", str(workers)] if backend != "serial" else [])
 
 
+STEPS = ("events", "occlusion", "cells", "aspects", "checks")   # a graph's timings, in order
+
+
+def _row(name: str, label: str, seconds: float, out: str, speed="", bound="", share="") -> None:
+    """One line of :func:`wall`: the command's ``seconds``, and where they went by the graph it
+    wrote in ``out``."""
+    g = json.loads((Path(out) / "aspect_graph.json").read_text())
+    t, run = g["timings"], g["run"]
+    inside = sum(t.get(s, 0.0) for s in STEPS)
+    driver = f"{inside - run['task_seconds']:8.1f}" if run["workers"] == 1 else f"{'':8}"
+    print(f"{name:10} {label:14} {seconds:7.1f} " + " ".join(f"{t.get(s, 0.0):9.1f}" for s in STEPS)
+          + f" {run['task_seconds']:10.1f} {driver} {seconds - inside:7.1f} {speed:>8} {bound:>6} {share:>8}",
+          flush=True)
+
+
 def wall(names: list[str], backends: list[str], args) -> None:
     """The CLI's wall time, start to exit, of each graph: 1 worker (serial), two serial
     commands side by side, then 2 workers of each backend; and where each run's seconds went,
     from the graph it wrote: its steps, the seconds inside tasks (summed over the workers), the
     driver's own part of the steps (on 1 worker: the steps less the seconds in tasks), and the
     rest of the wall time (Python's start, imports, the backend's start and stop, the figures)."""
-    steps = ("events", "occlusion", "cells", "aspects", "checks")
-    print(f"{'example':10} {'run':14} {'wall s':>7} " + " ".join(f"{s:>9}" for s in steps)
+    print(f"{'example':10} {'run':14} {'wall s':>7} " + " ".join(f"{s:>9}" for s in STEPS)
           + f" {'in tasks s':>10} {'driver s':>8} {'rest s':>7} {'speed-up':>8} {'bound':>6} {'of bound':>8}")
     with tempfile.TemporaryDirectory() as tmp:
         for name in names:
-            def row(label, seconds, out, speed="", bound="", share=""):
-                g = json.loads((Path(out) / "aspect_graph.json").read_text())
-                t, run = g["timings"], g["run"]
-                inside = sum(t.get(s, 0.0) for s in steps)
-                driver = f"{inside - run['task_seconds']:8.1f}" if run["workers"] == 1 else f"{'':8}"
-                print(f"{name:10} {label:14} {seconds:7.1f} " + " ".join(f"{t.get(s, 0.0):9.1f}" for s in steps)
-                      + f" {run['task_seconds']:10.1f} {driver} {seconds - inside:7.1f} {speed:>8} {bound:>6} {share:>8}",
-                      flush=True)
-
             one, = wall_times([graph_command(name, "serial", 1, f"{tmp}/one", args)])
             pair = wall_times([graph_command(name, "serial", 1, f"{tmp}/pair{k}", args) for k in (0, 1)])
             bound = 2 * one / (sum(pair) / 2)
-            row("serial", one, f"{tmp}/one", bound=f"{bound:.2f}")
+            _row(name, "serial", one, f"{tmp}/one", bound=f"{bound:.2f}")
             for k in (0, 1):
-                row("serial, paired", pair[k], f"{tmp}/pair{k}")
+                _row(name, "serial, paired", pair[k], f"{tmp}/pair{k}")
             for backend in backends:
                 two, = wall_times([graph_command(name, backend, 2, f"{tmp}/{backend}", args)])
-                row(f"{backend} 2", two, f"{tmp}/{backend}", f"{one / two:.2f}", "", f"{100 * one / two / bound:.0f}%")
+                _row(name, f"{backend} 2", two, f"{tmp}/{backend}", f"{one / two:.2f}", "",
+                     f"{100 * one / two / bound:.0f}%")
 
 
 def main() -> None:

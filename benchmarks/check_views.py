@@ -121,8 +121,9 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int, pixe
     # the views the acceptance counts first: the large regions', the random ones, then the rest
     _judged(pool, record, "region", samples, graph.seed, pixels, among=np.flatnonzero(large))
     V = far_views(graph, views, np.radians(far), np.random.default_rng(seed))
-    _judged(pool, record, "random", V, graph.seed, pixels)
+    at_random = _judged(pool, record, "random", V, graph.seed, pixels)
     judged = _judged(pool, record, "region", samples, graph.seed, pixels)
+    pool.shutdown()
     region_ok = [_counts(r.aspect_dict()) == raster for r, (_, _, raster, _, _) in zip(graph.regions, judged)]
     refined = sum(j[4] for j in judged)
     for r, ok, (_, _, raster, _, _) in zip(graph.regions, region_ok, judged):
@@ -130,11 +131,9 @@ def check(directory: Path, views: int, far: float, seed: int, workers: int, pixe
             print(f"  {name} region {r.id} ({r.area:.1e} sr): graph {_counts(r.aspect_dict())}, raster {raster}, "
                   f"view {np.round(r.sample_view, 6).tolist()}")
     located = graph.locate_many(V)
-    judged = _judged(pool, record, "random", V, graph.seed, pixels)
-    pool.shutdown()
     raster_ok = key_ok = on_event = 0
-    refined += sum(j[4] for j in judged)
-    for v, r, (counts, key, raster, event, _) in zip(V, located, judged):
+    refined += sum(j[4] for j in at_random)
+    for v, r, (counts, key, raster, event, _) in zip(V, located, at_random):
         on_event += event
         raster_ok += counts == raster
         key_ok += key == graph.regions[r].aspect_dict()["key"]
