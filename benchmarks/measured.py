@@ -28,16 +28,7 @@ def launch_together(script: str, arguments: list[str], backend: str, workers: in
     cmd = [sys.executable, str(Path(script).resolve()), *arguments]
     if backend == "mpi":
         cmd = [mpiexec(), "-n", str(workers + 1)] + cmd
-    env = dict(os.environ, **ONE_THREAD)
-    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-             for _ in range(copies)]
-    out = []
-    for proc in procs:
-        stdout, stderr = proc.communicate()
-        if proc.returncode != 0:
-            sys.exit(f"{' '.join(cmd)} failed:\n{stderr}")
-        out.append(json.loads(stdout.strip().splitlines()[-1]))
-    return out
+    return [json.loads(out.strip().splitlines()[-1]) for _, out in side_by_side([cmd] * copies)]
 
 
 def mpiexec() -> str:
@@ -49,11 +40,19 @@ def mpiexec() -> str:
 def wall_times(commands: list[list[str]]) -> list[float]:
     """The commands started side by side, one thread per process; each one's seconds from its
     start to its exit."""
+    return [seconds for seconds, _ in side_by_side(commands)]
+
+
+def side_by_side(commands: list[list[str]]) -> list[tuple[float, str]]:
+    """The commands started at once, one thread per process: each one's seconds from its start
+    to its exit, and its standard output.  A command that fails ends the benchmark with its
+    error output."""
     env = dict(os.environ, **ONE_THREAD)
-    logs = [tempfile.TemporaryFile("w+") for _ in commands]       # no pipe to fill and block on
+    outs = [tempfile.TemporaryFile("w+") for _ in commands]       # files: no pipe to fill and block on
+    errs = [tempfile.TemporaryFile("w+") for _ in commands]
     started = time.perf_counter()
-    procs = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=log, text=True, env=env)
-             for cmd, log in zip(commands, logs)]
+    procs = [subprocess.Popen(cmd, stdout=out, stderr=err, text=True, env=env)
+             for cmd, out, err in zip(commands, outs, errs)]
     seconds = [0.0] * len(procs)
     waiting = dict(enumerate(procs))
     while waiting:
@@ -62,7 +61,9 @@ def wall_times(commands: list[list[str]]) -> list[float]:
                 seconds[k] = time.perf_counter() - started
                 del waiting[k]
                 if proc.returncode != 0:
-                    logs[k].seek(0)
-                    sys.exit(f"{' '.join(commands[k])} failed:\n{logs[k].read()}")
+                    errs[k].seek(0)
+                    sys.exit(f"{' '.join(commands[k])} failed:\n{errs[k].read()}")
         time.sleep(0.01)
-    return seconds
+    for out in outs:
+        out.seek(0)
+    return [(t, out.read()) for t, out in zip(seconds, outs)]

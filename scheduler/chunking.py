@@ -17,7 +17,12 @@ small first wave:
 * no chunk is so small that the backend's own cost of a task (``task_seconds``) exceeds
   ``1 / OVERHEAD_RATIO`` of its measured work, nor smaller than the kind's ``min_items``
   (below which its own vectorized work runs part-empty; ``MIN_CHUNK`` for a kind without
-  one), nor larger than ``max_items``.
+  one), nor larger than ``max_items``;
+* but a batch of fewer than ``min_items`` per worker still goes to every worker, in
+  ``n_workers`` even chunks: its items may be few and long (the paths a solve tracks again
+  with the conservative preset take a third of a second each on a tangent-crossing system,
+  and one task of them kept one worker busy for seconds while the other waited), and on a
+  worker that would wait anyway a part-empty lane costs nothing.
 
 ``benchmarks/bench_overhead.py`` measures both fixed costs; ``benchmarks/scaling_model.py`` puts
 the policy's task counts into the README's speed-up model.
@@ -58,7 +63,7 @@ class Chunker:
         self.order = np.asarray(order, dtype=np.int64)
         self.n_workers = max(1, int(n_workers))
         self.task_seconds = float(task_seconds)
-        self.smallest = min_items or MIN_CHUNK
+        self.smallest = max(1, min(min_items or MIN_CHUNK, len(self.order) // self.n_workers))
         self.largest = max(1, min(MAX_CHUNK, max_items or MAX_CHUNK))
         self.checkpointed = checkpointed
         self.given = 0                 # items handed out so far

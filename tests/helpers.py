@@ -119,3 +119,34 @@ def events_of(name: str, **where) -> list:
 
 def stored_tangent_crossings(name: str) -> Path:
     return DATA / "events" / f"{name}-tangent-crossings.json"
+
+
+def distance_to_polylines(points, polylines) -> np.ndarray:
+    """Distance of each point ``(k, d)`` to the nearest segment of the polylines (arrays of
+    ``(m, d)`` vertices), exactly.  A segment within ``r`` of a point has its midpoint within
+    ``r`` plus half its length: the short segments (up to 4 times the median length) are found
+    by a k-d tree of their midpoints, the few long ones are all measured."""
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=float)
+    A = np.concatenate([np.asarray(p, dtype=float)[:-1] for p in polylines])
+    D = np.concatenate([np.diff(np.asarray(p, dtype=float), axis=0) for p in polylines])
+    length = np.linalg.norm(D, axis=1)
+    short = length <= 4 * np.median(length)
+
+    def to_segments(p, s):       # distances from the points p to the segments s (one each, or all)
+        t = np.clip(np.einsum("...i,...i->...", p - A[s], D[s]) / np.maximum(length[s] ** 2, 1e-300), 0, 1)
+        return np.linalg.norm(p - A[s] - t[..., None] * D[s], axis=-1)
+
+    best = np.full(len(points), np.inf)
+    for s in np.array_split(np.flatnonzero(~short), max(1, (~short).sum() // 64)):
+        if len(s):
+            best = np.minimum(best, to_segments(points[:, None, :], s[None]).min(axis=1))
+    s = np.flatnonzero(short)
+    tree = cKDTree(A[s] + D[s] / 2)
+    _, nearest = tree.query(points)
+    best = np.minimum(best, to_segments(points, s[nearest]))
+    near = tree.query_ball_point(points, best + length[s].max() / 2)
+    who = np.repeat(np.arange(len(points)), [len(k) for k in near])
+    np.minimum.at(best, who, to_segments(points[who], s[np.concatenate(near).astype(np.int64)]))
+    return best

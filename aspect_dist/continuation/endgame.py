@@ -1,7 +1,8 @@
 """Endgame near ``t = 1``: direct finish for regular endpoints, Cauchy loops for singular ones.
 
 Near ``t = 1`` write ``s = 1 - t``.  A path ending at a regular point is analytic in ``s`` and is
-simply tracked to ``s = 0`` (then the Jacobian there is well conditioned).  A path ending at a
+simply tracked to ``s = 0`` (then the Jacobian there is well conditioned), from the start radius
+or, failing that, from a smaller radius of the descent below.  A path ending at a
 singular point — a multiple root, or a singular point at infinity in homogeneous coordinates — is
 a Puiseux series in ``s^(1/c)`` with winding number ``c``: direct tracking stalls or ends on an
 ill-conditioned point.  For those the Cauchy endgame (Morgan, Sommese and Wampler) tracks the
@@ -37,7 +38,8 @@ class EndgameOptions:
         cauchy_residual: largest backward error of an accepted Cauchy estimate.
         descent_tol: corrector tolerance between radii, where only the valuation (a few digits)
             is read off the path; the loops and the direct finish keep the tracker's own.
-        direct_max_steps: steps allowed to the direct finish before the Cauchy endgame takes over.
+        direct_max_steps: steps allowed to the direct finish, from the start radius and again
+            from each radius where the path looks finite, before Cauchy loops are run there.
         closure_tol: relative distance at which a loop is taken as closed.
         regular_condition: a directly tracked endpoint whose row-scaled Jacobian has a smaller
             condition number is regular.
@@ -230,9 +232,18 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
         infinite = diverging & ((settled & steady) | (rho < opts.infinity_tol))
         status[pending[infinite]] = EndStatus.INFINITE
         out[pending[infinite]] = current[infinite]
-        # Cauchy loops only where the valuation says the endpoint is finite
-        looping = np.flatnonzero(alive & (np.abs(nu) < opts.loop_valuation)
-                                 & (np.abs(nu_prev) < opts.loop_valuation))
+        # where the valuation says the endpoint is finite, a regular one is finished directly
+        # from this radius, where its path is straighter than at the start radius (the generic
+        # quartic's parabolic critical system: of its 320 regular endpoints, condition numbers
+        # ~5e3, the first direct finish reaches 8, and Cauchy loops took the others a median of
+        # 1000 steps); only the others are looped
+        finite = np.flatnonzero(alive & (np.abs(nu) < opts.loop_valuation) & (np.abs(nu_prev) < opts.loop_valuation))
+        finished, end, direct_steps = _finish_directly(homotopy, current[finite], tangent[finite], radius, opts, topts,
+                                                       opts.direct_max_steps)
+        finished = finite[finished]
+        steps[pending[finite]] += direct_steps
+        out[pending[finished]], status[pending[finished]], winding[pending[finished]] = end, EndStatus.REGULAR, 1
+        looping = np.setdiff1d(finite, finished)
         estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], tangent[looping], radius, opts, quick)
         steps[pending[looping]] += loop_steps
         estimates = np.full_like(current, np.nan)
@@ -260,6 +271,7 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
         out[pending[lost]] = current[lost]
         keep = alive & ~infinite
         keep[converged] = False
+        keep[finished] = False
         previous = estimates[keep]
         rho_prev, nu_prev = rho[keep], nu[keep]
         pending, current, tangent = pending[keep], current[keep], tangent[keep]

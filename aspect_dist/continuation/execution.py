@@ -47,8 +47,9 @@ class TaskKind:
         run: ``run(plan, items, options) -> result columns``, one row per item; a row's value
             depends on that item alone, never on the items run beside it.
         max_items: items per task at most (None: as the executor chunks).
-        min_items: items per task at least, where the batch has that many: below it the
-            task's own vectorized work runs part-empty (None: as the executor chunks).
+        min_items: items per task at least, where the batch has that many for each worker:
+            below it the task's own vectorized work runs part-empty (None: as the executor
+            chunks).
         prepare: ``prepare(plan) -> plan`` ready to run (once per process and plan).
     """
 

@@ -12,7 +12,7 @@ from aspect_dist import InvalidInputError, SystemFormatError
 from aspect_dist.cli import main
 from aspect_dist.curves.trace import trace_curve
 
-from helpers import tool
+from helpers import distance_to_polylines, tool
 
 R, r = 2.0, 1.0
 TORUS = f"(x^2+y^2+z^2+{R * R - r * r})^2 - {4 * R * R}*(x^2+y^2)"
@@ -63,18 +63,6 @@ def test_special_points_are_where_they_should_be(graphs):
     assert np.allclose(crossings, [[-1.5, 0, -math.sqrt(3) / 2], [1.5, 0, math.sqrt(3) / 2]], atol=1e-6)
 
 
-def _distance_to_polylines(points, graph):
-    """Distance of each point to the nearest segment of the graph's polylines."""
-    best = np.full(len(points), np.inf)
-    for arc in graph.arcs:
-        a, b = arc.points[:-1], arc.points[1:]
-        ab = b - a
-        t = np.clip(np.einsum("pkd,kd->pk", points[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-30), 0, 1)
-        nearest = a[None] + t[..., None] * ab[None]
-        best = np.minimum(best, np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1))
-    return best
-
-
 @pytest.mark.parametrize("name", ["circle", "lemniscate", "two ellipses", "viviani", "villarceau circles"])
 def test_independent_samples_lie_on_the_traced_polylines(graphs, name):
     eqs, v, b, *_ = CURVES[name]
@@ -88,7 +76,7 @@ def test_independent_samples_lie_on_the_traced_polylines(graphs, name):
         samples += [x for x in result.real_solutions() if np.abs(x).max() <= b]
     samples = np.array(samples)
     assert len(samples) >= 20
-    assert _distance_to_polylines(samples, graphs[name]).max() < 0.02 * b
+    assert distance_to_polylines(samples, [a.points for a in graphs[name].arcs]).max() < 0.02 * b
 
 
 @pytest.mark.parametrize("name", list(CURVES))

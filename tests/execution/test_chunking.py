@@ -42,6 +42,13 @@ def test_the_kinds_bounds_are_kept():
     assert all(50 <= len(c) <= 120 for c in chunks[:-1]) and len(chunks[-1]) <= 120
 
 
+def test_a_batch_of_fewer_than_the_kinds_minimum_per_worker_goes_to_every_worker():
+    assert [len(c) for c in _drain(Chunker(np.arange(21), 2, 0.2e-3, min_items=64))] == [10, 11]
+    assert [len(c) for c in _drain(Chunker(np.arange(100), 2, 0.2e-3, min_items=64))] == [50, 50]
+    assert [len(c) for c in _drain(Chunker(np.arange(300), 2, 0.2e-3, min_items=64))][0] == 64
+    assert [len(c) for c in _drain(Chunker(np.arange(21), 1, 0.2e-3, min_items=64))] == [21]
+
+
 def test_one_worker_takes_the_batch_in_one_task_or_in_checkpointed_pieces():
     assert [len(c) for c in _drain(Chunker(np.arange(924), 1, 1e-3))] == [924]
     assert len(_drain(Chunker(np.arange(924), 1, 1e-3, checkpointed=True))) == CHECKPOINT_CHUNKS

@@ -14,6 +14,8 @@ from aspect_dist.continuation.result import SolveResult
 from aspect_dist.surfaces.examples import SURFACES, example_surface
 from aspect_dist.surfaces.implicit import XYZ, ImplicitSurface, UnboundedSurfaceError
 
+from helpers import distance_to_polylines
+
 AXIS = np.array([2.0, 3.0, 6.0]) / 7          # the tilted peanut's axis
 UPRIGHT_PEANUT = "(z**2 - 1)**2 + 2*(x**2 + y**2) - 1.2"
 # closed, with leading forms that vanish towards some directions
@@ -120,20 +122,10 @@ def _rotation_to(a: np.ndarray) -> np.ndarray:
     return np.eye(3) + s * K + (1 - c) * K @ K
 
 
-def _distances(points: np.ndarray, polylines) -> np.ndarray:
-    """Distance of each point ``(k, 3)`` to the nearest segment of the polylines."""
-    best = np.full(len(points), np.inf)
-    for Q in polylines:
-        A, D = Q[:-1], np.diff(Q, axis=0)
-        t = np.einsum("pki,ki->pk", points[:, None, :] - A[None], D) / np.maximum(np.einsum("ki,ki->k", D, D), 1e-300)
-        foot = A[None] + np.clip(t, 0, 1)[..., None] * D[None]
-        best = np.minimum(best, np.linalg.norm(points[:, None, :] - foot, axis=2).min(axis=1))
-    return best
-
-
 def _hausdorff(first, second) -> float:
     """Symmetric Hausdorff distance between two sets of polylines (points to segments)."""
-    return max(_distances(np.concatenate(first), second).max(), _distances(np.concatenate(second), first).max())
+    return max(distance_to_polylines(np.concatenate(first), second).max(),
+               distance_to_polylines(np.concatenate(second), first).max())
 
 
 @pytest.mark.slow

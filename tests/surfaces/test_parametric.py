@@ -9,6 +9,8 @@ from aspect_dist.events.tracing import visual_events
 from aspect_dist.surfaces.implicit import SingularSurfaceError
 from aspect_dist.surfaces.parametric import ParametricSurface
 
+from helpers import distance_to_polylines
+
 COS_U, SIN_U = "(1 - u**2)/(1 + u**2)", "2*u/(1 + u**2)"
 L = 4.0                              # u in [-L, L]: the longitudes |θ| < 2 atan(L)
 
@@ -19,16 +21,6 @@ def rational_torus() -> ParametricSurface:
     cos_v, sin_v = "(1 - v**2)/(1 + v**2)", "2*v/(1 + v**2)"
     return ParametricSurface(f"(2 + {cos_v})*{COS_U}", f"(2 + {cos_v})*{SIN_U}", sin_v,
                              ((-L, L), (-2, 2)), name="rational torus")
-
-
-def _distances(points, polylines):
-    """Distance of each point to the nearest segment of the polylines."""
-    A = np.concatenate([p[:-1] for p in polylines])
-    B = np.concatenate([p[1:] for p in polylines])
-    d = B - A
-    t = np.clip(np.einsum("ksi,si->ks", points[:, None, :] - A[None], d) / np.einsum("si,si->s", d, d), 0, 1)
-    closest = A[None] + t[..., None] * d[None]
-    return np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1)
 
 
 @pytest.fixture(scope="module")
@@ -42,8 +34,8 @@ def _compare(parametric, implicit, covered):
     I = [e.view_curve[covered(e.surface_curve)] for e in implicit]
     I = [c for c in I if len(c) > 1]
     assert P and I
-    assert _distances(np.concatenate(P), [e.view_curve for e in implicit]).max() < 1e-4
-    assert _distances(np.concatenate(I), P).max() < 1e-4
+    assert distance_to_polylines(np.concatenate(P), [e.view_curve for e in implicit]).max() < 1e-4
+    assert distance_to_polylines(np.concatenate(I), P).max() < 1e-4
 
 
 def _longitude_inside(X, margin=0.05):

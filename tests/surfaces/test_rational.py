@@ -16,6 +16,7 @@ from aspect_dist.surfaces.examples import RATIONAL_SURFACES, example_surface
 from aspect_dist.surfaces.implicit import SingularSurfaceError
 from aspect_dist.surfaces.rational import RationalSurface
 
+from helpers import distance_to_polylines
 from raster import ParametricRaster
 
 FAR = np.radians(2.0)      # views closer than this to a boundary are not compared
@@ -113,19 +114,6 @@ def rational_graphs(graphs, rational_torus):
             for opaque in (True, False)}
 
 
-def _distance(points, polylines):
-    """Distance of each point to the nearest segment of the polylines."""
-    A = np.concatenate([p[:-1] for p in polylines])
-    B = np.concatenate([p[1:] for p in polylines])
-    d = B - A
-    out = np.empty(len(points))
-    for k in range(0, len(points), 500):
-        P = points[k:k + 500]
-        t = np.clip(np.einsum("ksi,si->ks", P[:, None, :] - A[None], d) / np.einsum("si,si->s", d, d), 0, 1)
-        out[k:k + 500] = np.linalg.norm(P[:, None, :] - (A[None] + t[..., None] * d[None]), axis=2).min(axis=1)
-    return out
-
-
 @pytest.mark.parametrize("opaque", [True, False])
 def test_the_rational_torus_has_the_torus_graph(graphs, rational_graphs, opaque):
     """The same 6 regions, areas, aspects and adjacencies, and boundaries within 1e-4 rad.  (The
@@ -145,8 +133,8 @@ def test_the_rational_torus_has_the_torus_graph(graphs, rational_graphs, opaque)
     for i, j, kind in g.edges:
         assert kind in {k for a, b, k in t.edges if {a, b} == {match[i], match[j]}}
     mine, theirs = [b for b, _ in g.boundaries], [b for b, _ in t.boundaries]
-    assert _distance(np.concatenate(mine), theirs).max() < 1e-4
-    assert _distance(np.concatenate(theirs), mine).max() < 1e-4
+    assert distance_to_polylines(np.concatenate(mine), theirs).max() < 1e-4
+    assert distance_to_polylines(np.concatenate(theirs), mine).max() < 1e-4
 
 
 def test_view_sampling_of_the_rational_torus(rational_torus, rational_graphs):
