@@ -27,7 +27,7 @@ import argparse
 import json
 import sys
 
-from measured import launch_together, mpiexec, wall_times
+from measured import launch_together, on_backend, wall_times
 
 
 def measure(backend: str, workers: int, name: str) -> dict | None:
@@ -60,7 +60,7 @@ def run_seconds(backend: str, workers: int, name: str, copies: int = 1) -> list[
 def cli_command(backend: str, workers: int, name: str) -> list[str]:
     """``aspect-dist solve name`` on ``workers`` workers of ``backend``, as a user types it."""
     command = [sys.executable, "-m", "aspect_dist", "solve", name, "--backend", backend]
-    return [mpiexec(), "-n", str(workers + 1), *command] if backend == "mpi" else command + ["--workers", str(workers)]
+    return on_backend(command if backend == "mpi" else command + ["--workers", str(workers)], backend, workers)
 
 
 def wall_seconds(backend: str, workers: int, name: str, copies: int = 1) -> list[dict]:

@@ -25,10 +25,14 @@ def launch_together(script: str, arguments: list[str], backend: str, workers: in
     1-worker runs side by side measure what the machine gives two workers: each slows down by
     what the cores share (memory bandwidth, caches, turbo), and ``2 T_1 / T_pair`` bounds the
     speed-up any scheduler could reach on 2 workers."""
-    cmd = [sys.executable, str(Path(script).resolve()), *arguments]
-    if backend == "mpi":
-        cmd = [mpiexec(), "-n", str(workers + 1)] + cmd
+    cmd = on_backend([sys.executable, str(Path(script).resolve()), *arguments], backend, workers)
     return [json.loads(out.strip().splitlines()[-1]) for _, out in side_by_side([cmd] * copies)]
+
+
+def on_backend(command: list[str], backend: str, workers: int) -> list[str]:
+    """``command`` as it runs on ``workers`` workers of ``backend``: under ``mpiexec -n W+1``
+    (the root and W worker ranks) for MPI, as it is otherwise."""
+    return [mpiexec(), "-n", str(workers + 1), *command] if backend == "mpi" else command
 
 
 def mpiexec() -> str:
