@@ -92,6 +92,43 @@ def _natural_key(symbol: sympy.Symbol):
 MAX_DEGREE = 10_000_000     # an equation of higher degree needs more start paths than any solve allows
 
 
+def _used_symbols(expr) -> set:
+    """The symbols ``expr`` depends on: a ``Poly``'s generators of positive degree in some
+    term (and the symbols of its coefficients), an expression's free symbols."""
+    if not isinstance(expr, sympy.Poly):
+        return expr.free_symbols
+    used = {g for k, g in enumerate(expr.gens) if any(m[k] for m in expr.monoms())}
+    return used | expr.free_symbols_in_domain
+
+
+def complex_terms(p: sympy.Poly) -> list[tuple[tuple[int, ...], complex]]:
+    """``p.terms()`` with each coefficient as a complex number, in the same order.  The
+    integer, rational, real and complex domains' elements convert themselves, correctly
+    rounded, where ``complex()`` of a sympy number is slower (it made a compile of a curve's
+    critical system cost more than a slice's solve) and for a rational not always correctly
+    rounded (``-1038/25`` gave ``-41.519999999999996``); any other domain goes through sympy."""
+    domain = p.rep.dom
+    if domain.is_ZZ or domain.is_QQ or domain.is_RR or domain.is_CC:
+        return [(m, complex(c)) for m, c in p.rep.terms()]
+    return [(m, complex(domain.to_sympy(c))) for m, c in p.rep.terms()]
+
+
+def in_generators(p: sympy.Poly, gens) -> sympy.Poly:
+    """``p`` as a polynomial in ``gens``, which hold its own generators in any order, and maybe
+    more (term by term; ``sympy.Poly(p, *gens)`` goes through the expression)."""
+    if tuple(p.gens) == tuple(gens):
+        return p
+    where = [list(gens).index(g) for g in p.gens]
+
+    def moved(m):
+        out = [0] * len(gens)
+        for k, e in zip(where, m):
+            out[k] = e
+        return tuple(out)
+
+    return sympy.Poly.from_dict({moved(m): c for m, c in p.as_dict(native=True).items()}, *gens, domain=p.domain)
+
+
 def _sparse_degree(expanded, variables) -> int:
     """The total degree in ``variables`` of an expanded expression, read off its terms."""
     names = set(variables)
@@ -106,7 +143,10 @@ class PolynomialSystem:
     """Polynomial equations ``P_i(x; p) = 0`` in variables ``x`` with optional parameters ``p``.
 
     Args:
-        equations: sympy expressions or strings (a string may contain ``=``: ``"x^2 = 2"``).
+        equations: sympy expressions, ``sympy.Poly`` objects or strings (a string may contain
+            ``=``: ``"x^2 = 2"``).  A ``Poly`` is taken as it is, without expanding it again (the
+            curve tracer's slice and critical systems are built from the curve's ``Poly``
+            equations: expanding their expressions again costs more than the solve of a slice).
         variables: the unknowns, as names or Symbols.  When omitted they are every free symbol
             that is not a parameter: in order of first appearance for strings, in natural name
             order for sympy expressions.
@@ -135,6 +175,8 @@ class PolynomialSystem:
                     text = f"({lhs}) - ({rhs})"
                 expr = parse_polynomial(text, label=label)
                 appearance += [n for n in symbol_names_in(text) if n not in appearance]
+            elif isinstance(eq, sympy.Poly):
+                expr = eq
             else:
                 try:
                     expr = sympy.sympify(eq)
@@ -143,7 +185,7 @@ class PolynomialSystem:
                 if isinstance(expr, sympy.Equality):
                     expr = expr.lhs - expr.rhs
             exprs.append(expr)
-        free = set().union(*(e.free_symbols for e in exprs)) - set(self.parameters)
+        free = set().union(*(_used_symbols(e) for e in exprs)) - set(self.parameters)
         if variables is None:
             by_name = {s.name: s for s in free}
             ordered = [by_name[n] for n in appearance if n in by_name]
@@ -161,24 +203,31 @@ class PolynomialSystem:
     def _validated(self, i: int, expr) -> sympy.Poly:
         label = f"equation {i + 1}"
         known = set(self.variables) | set(self.parameters)
-        unknown = sorted(str(s) for s in expr.free_symbols - known)
+        unknown = sorted(str(s) for s in _used_symbols(expr) - known)
         if unknown:
             raise SystemFormatError(f"{label} uses unknown symbol(s) {', '.join(unknown)}")
-        if expr.has(sympy.nan, sympy.zoo, sympy.oo, -sympy.oo):
-            raise SystemFormatError(f"{label} has a coefficient that is not a finite number")
         gens = self.variables + self.parameters
-        if not expr.is_polynomial(*gens):
-            raise SystemFormatError(f"{label} is not polynomial in {', '.join(map(str, gens))}: {expr}")
-        expanded = sympy.expand(expr)
-        degree = _sparse_degree(expanded, self.variables)
+        if isinstance(expr, sympy.Poly) and (not set(expr.gens) <= set(gens)
+                                             or expr.free_symbols_in_domain & set(gens)):
+            expr = expr.as_expr()        # other generators: through the expression
+        if isinstance(expr, sympy.Poly):
+            poly = in_generators(expr, gens)
+            degree = max((sum(m[:len(self.variables)]) for m in poly.monoms()), default=0)
+        else:
+            if expr.has(sympy.nan, sympy.zoo, sympy.oo, -sympy.oo):
+                raise SystemFormatError(f"{label} has a coefficient that is not a finite number")
+            if not expr.is_polynomial(*gens):
+                raise SystemFormatError(f"{label} is not polynomial in {', '.join(map(str, gens))}: {expr}")
+            expanded = sympy.expand(expr)
+            degree = _sparse_degree(expanded, self.variables)
+            poly = None
         if degree > MAX_DEGREE:       # checked on the terms: a dense Poly of that degree is out of reach
             raise SystemFormatError(f"{label} has degree {degree}: a start system would need at least "
                                     f"{degree} paths, more than the {MAX_DEGREE} a solve may track")
-        poly = sympy.Poly(expanded, *gens)
-        for coeff in poly.coeffs():
-            value = complex(coeff)
+        poly = sympy.Poly(expanded, *gens) if poly is None else poly
+        for _, value in complex_terms(poly):
             if not (math.isfinite(value.real) and math.isfinite(value.imag)):
-                raise SystemFormatError(f"{label} has a coefficient that is not a finite number: {coeff}")
+                raise SystemFormatError(f"{label} has a coefficient that is not a finite number: {value}")
         if poly.is_zero:
             raise SystemFormatError(f"{label} is identically zero")
         return poly
@@ -250,9 +299,9 @@ class PolynomialSystem:
         """The numeric form: columns are the variables followed by the parameters."""
         exps, coefs, starts = [], [], [0]
         for p in self.equations:
-            for monom, coeff in p.terms():
+            for monom, coeff in complex_terms(p):
                 exps.append(monom)
-                coefs.append(complex(coeff))
+                coefs.append(coeff)
             starts.append(len(coefs))
         return CompiledSystem(
             exponents=np.array(exps, dtype=np.int64).reshape(len(coefs), -1),

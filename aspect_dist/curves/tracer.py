@@ -14,7 +14,7 @@ import sympy
 
 from ..continuation.certify import certify, with_hyperplane
 from ..continuation.execution import Batch
-from ..continuation.polynomial import PolynomialSystem
+from ..continuation.polynomial import PolynomialSystem, in_generators
 from ..continuation.solve import solve, sweep
 from ..continuation.start.bezout import bezout_number
 from .marching import MARCH, MARCH_FRACTIONS, march_plan
@@ -66,7 +66,7 @@ class CurveTracer:
         others = [v for j, v in enumerate(system.variables) if j != sweep]
         self.others = others
         self.expressions = [p.as_expr() for p in system.equations]
-        self.slice_system = PolynomialSystem(self.expressions, variables=others,
+        self.slice_system = PolynomialSystem(system.equations, variables=others,
                                              parameters=[system.variables[sweep]])
         self._generic: dict = {}    # j -> (system, c*, finite solutions of the generic section X_j = c*)
         self._locks = {j: threading.Lock() for j in range(system.n_variables)}
@@ -88,18 +88,20 @@ class CurveTracer:
 
     def critical_system(self) -> tuple[PolynomialSystem, list[str]]:
         """``P = 0, J v = 0, a · v = 1`` and the names of the unknowns ``v``, built once per
-        trace (the sympy Jacobian of a multilocal event's equations costs seconds)."""
+        trace, in the ring of polynomials (the Jacobian of a multilocal event's equations as
+        sympy expressions costs seconds)."""
         with self._critical_lock:
             if self._critical is None:
                 n = self.system.n_equations
                 vs = sympy.symbols(f"_v0:{n}")
-                P = self.expressions
-                J = [[sympy.diff(p, x) for x in self.others] for p in P]
+                gens = tuple(self.system.variables) + vs
+                P = [in_generators(p, gens) for p in self.system.equations]
+                v = [sympy.Poly(s, *gens) for s in vs]
+                J = [[p.diff(x) for x in self.others] for p in P]
                 a = self._critical_a = np.random.default_rng(self.seed).normal(size=n)
-                eqs = P + [sum(J[i][j] * vs[j] for j in range(n)) for i in range(n)]
-                eqs.append(sum(float(a[j]) * vs[j] for j in range(n)) - 1)
-                self._critical = (PolynomialSystem(eqs, variables=list(self.system.variables) + list(vs)),
-                                  [str(v) for v in vs])
+                eqs = P + [sum((J[i][j] * v[j] for j in range(1, n)), J[i][0] * v[0]) for i in range(n)]
+                eqs.append(sum((float(a[j]) * v[j] for j in range(1, n)), float(a[0]) * v[0]) - 1)
+                self._critical = (PolynomialSystem(eqs, variables=gens), [str(s) for s in vs])
             return self._critical
 
     @property
@@ -281,7 +283,7 @@ class CurveTracer:
         k = self.group_of[j]
         with self._group_locks[k]:
             if k not in self._witness:
-                self._witness[k] = WitnessSet(self.expressions, self.system.variables, self.group_indices[k],
+                self._witness[k] = WitnessSet(self.system.equations, self.system.variables, self.group_indices[k],
                                               executor=self.executor, seed=self.seed, groups=self.groups)
             return self._witness[k]
 
@@ -308,7 +310,7 @@ class CurveTracer:
                 x = self.system.variables[j]
                 others = [v for k, v in enumerate(self.system.variables) if k != j]
                 system = (self.slice_system if j == self.sweep else
-                          PolynomialSystem(self.expressions, variables=others, parameters=[x]))
+                          PolynomialSystem(self.system.equations, variables=others, parameters=[x]))
                 rng = np.random.default_rng([self.seed, j])
                 c_star = complex(rng.normal(), rng.normal())
                 Y, complete = np.zeros((0, len(others)), complex), False
@@ -339,7 +341,7 @@ class CurveTracer:
         x = self.system.variables[j]
         others = [v for k, v in enumerate(self.system.variables) if k != j]
         if any(not (e.free_symbols & set(others)) for e in self.expressions):
-            found = [_real_points(self._solve(PolynomialSystem(self.expressions + [x - float(c)],
+            found = [_real_points(self._solve(PolynomialSystem([*self.system.equations, x - float(c)],
                                                                variables=self.system.variables),
                                               **self._start()).solutions(), self.lo, self.hi) for c in values]
             for c, X in zip(values, found):

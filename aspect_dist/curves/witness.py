@@ -80,12 +80,12 @@ class WitnessSet:
             :data:`TRACE_TOL`.
     """
 
-    def __init__(self, expressions, variables, group, *, executor, seed: int, groups=None):
+    def __init__(self, equations, variables, group, *, executor, seed: int, groups=None):
         self.variables, self.group = list(variables), list(group)
         alphas = sympy.symbols(f"_alpha0:{len(group)}")
         beta = sympy.Symbol("_beta")
         plane = sum(a * self.variables[j] for a, j in zip(alphas, group)) - beta
-        self.system = PolynomialSystem(list(expressions) + [plane], variables=self.variables,
+        self.system = PolynomialSystem(list(equations) + [plane], variables=self.variables,
                                        parameters=list(alphas) + [beta])
         self.executor, self.seed = executor, seed
         rng = np.random.default_rng([seed, 211, *group])

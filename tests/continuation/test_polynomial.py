@@ -103,3 +103,21 @@ def test_a_phc_file_with_decimals_is_exact_and_solves():
     X = solve(s, seed=0).solutions()
     X = X[np.argsort(X[:, 0].real)]
     assert np.allclose(X, [[-0.5, -0.75j], [0.5, 0.75j]], atol=1e-12)
+
+
+def test_poly_equations_are_taken_as_they_are():
+    """A ``sympy.Poly`` gives the system its expression gives, whatever its generators' order or
+    number, and is refused as an expression would be."""
+    x, y, a, z = sympy.symbols("x y a z")
+    expr = 1.5 * x**2 * y - a * y + 3
+    by_expr = PolynomialSystem([expr, x - y], variables=[x, y], parameters=[a])
+    for gens in [(x, y, a), (x, y), (a, y, x)]:
+        poly = sympy.Poly(expr, *gens, domain="RR") if a in gens else sympy.Poly(expr, *gens)
+        by_poly = PolynomialSystem([poly, x - y], variables=[x, y], parameters=[a])
+        assert by_poly.equations == by_expr.equations
+        assert by_poly.compile().to_dict() == by_expr.compile().to_dict()
+    with pytest.raises(SystemFormatError, match="unknown symbol"):
+        PolynomialSystem([sympy.Poly(x + z, x, z)], variables=[x])
+    with pytest.raises(SystemFormatError, match="identically zero"):
+        PolynomialSystem([sympy.Poly(0, x, y)], variables=[x, y])
+    assert PolynomialSystem([sympy.Poly(x + 1, x, z)]).variables == (x,)   # z: a generator of degree 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
-from ...continuation.polynomial import PolynomialSystem
+from ...continuation.polynomial import PolynomialSystem, complex_terms
 from ...errors import SolveError
 from ...events.tracing import subdivided
 from ...surfaces.implicit import XYZ
@@ -30,6 +30,7 @@ class ContourGeometry:
 
     Attributes:
         surface, V: the implicit surface and the unit view.
+        F, G: ``F`` and ``∇F · V`` as ``sympy.Poly`` in ``x, y, z``.
         size: the diagonal of the surface's box (the scale of every tolerance).
         contour: ``F = ∇F · V = 0`` compiled (2 equations in ``x, y, z``).
         cusp_system: ``F = ∇F · V = V^T H V = 0`` compiled (its zeros are the cusps, eq. 11).
@@ -40,11 +41,14 @@ class ContourGeometry:
         self.surface, self.V = surface, V
         lo, hi = surface.box
         self.size = float(np.linalg.norm(hi - lo))
-        g = surface.gradient
-        self.G = sum(float(V[i]) * g[i] for i in range(3))
-        II = sum(float(V[i] * V[j]) * surface.hessian[i][j] for i in range(3) for j in range(3))
-        self.contour = PolynomialSystem([surface.F, self.G], variables=XYZ).compile()
-        self.cusp_system = PolynomialSystem([surface.F, self.G, II], variables=XYZ).compile()
+        # in the ring of polynomials in x, y, z: sympy expressions of these sums, expanded, cost
+        # more than the rest of an aspect's sympy work
+        self.F = surface.poly
+        g = [self.F.diff(v) for v in XYZ]
+        self.G = _weighted_sum(g, V)
+        II = _weighted_sum([g[i].diff(XYZ[j]) for i in range(3) for j in range(3)], np.outer(V, V).ravel())
+        self.contour = PolynomialSystem([self.F, self.G], variables=XYZ).compile()
+        self.cusp_system = PolynomialSystem([self.F, self.G, II], variables=XYZ).compile()
         self.rays = ray_caster(surface)
 
     def trace(self, seed: int):
@@ -73,13 +77,13 @@ class ContourGeometry:
         from ...curves.trace import trace_curve
 
         if not self.surface.bounded:
-            return trace_curve([self.surface.F, self.G], XYZ, self.surface.box, seed=seed,
+            return trace_curve([self.F, self.G], XYZ, self.surface.box, seed=seed,
                                direction=int(np.argmin(np.abs(self.V))))
         lo, hi = self.surface.box
         radius = 0.5 * float(np.linalg.norm(hi - lo))
         for d in np.random.default_rng([seed, SWEEP_STREAM]).normal(size=(SWEEPS, 3)):
             R = np.linalg.qr(np.column_stack([d, np.eye(3)[:, :2]]))[0].T    # new coordinates: R X, R[0] ∥ d
-            moved = [_linear_change(f, R.T) for f in (self.surface.F, self.G)]
+            moved = [_linear_change(f, R.T) for f in (self.F, self.G)]
             centre = R @ (0.5 * (lo + hi))
             try:
                 graph = trace_curve(moved, XYZ, (centre - radius, centre + radius), faces=[], seed=seed, direction=0)
@@ -144,17 +148,37 @@ class ContourGeometry:
         return ~np.isnan(self.rays.roots(X, V)).all(axis=1)
 
 
-def _linear_change(f, M: np.ndarray):
-    """``f(M X)``, expanded (polynomial arithmetic on the terms: ``sympy.expand`` of the
-    substituted expression is ten times slower)."""
-    forms = [sympy.Poly(sum(float(M[i, j]) * XYZ[j] for j in range(3)), *XYZ, domain="RR") for i in range(3)]
-    powers = [[sympy.Poly(1, *XYZ, domain="RR")] for _ in range(3)]
-    out = sympy.Poly(0, *XYZ, domain="RR")
-    for exponents, c in sympy.Poly(f, *XYZ).terms():
-        term = sympy.Poly(float(c), *XYZ, domain="RR")
+def _weighted_sum(polys, weights) -> sympy.Poly:
+    """``Σ w_k p_k`` over the reals, each weight converted once (sympy converts a bare float
+    in polynomial arithmetic by building a new real field, a millisecond each)."""
+    out = sympy.Poly(0, *XYZ, domain=sympy.RR)
+    for p, w in zip(polys, weights):
+        out += p.set_domain(sympy.RR).mul_ground(sympy.RR(float(w)))
+    return out
+
+
+def _linear_change(f: sympy.Poly, M: np.ndarray) -> sympy.Poly:
+    """``f(M X)``, in floating point.  A polynomial of degree ``d`` in ``x, y, z`` is held as the
+    coefficients of one variable ``t`` by Kronecker's substitution ``x^i y^j z^k → t^(i + Bj +
+    B²k)``, ``B = d + 1``: no product here exceeds degree ``d``, so no exponent carries, and each
+    term's product of powers of the linear forms ``(M X)_i`` is two ``numpy.convolve`` calls.
+    (The same in sympy's polynomial ring takes a tenth of a second per quartic; this, a
+    millisecond.)"""
+    d = f.total_degree()
+    B = d + 1
+    forms = []
+    for i in range(3):
+        L = np.zeros(B * B + 1)
+        L[1], L[B], L[B * B] = M[i]
+        forms.append(L)
+    powers = [[np.ones(1)] for _ in range(3)]
+    out = np.zeros(d * B * B + 1)
+    for exponents, c in complex_terms(f):
         for i, e in enumerate(exponents):
             while len(powers[i]) <= e:
-                powers[i].append(powers[i][-1] * forms[i])
-            term = term * powers[i][e]
-        out = out + term
-    return out.as_expr()
+                powers[i].append(np.convolve(powers[i][-1], forms[i]))
+        a, b, k = (powers[i][e] for i, e in enumerate(exponents))
+        term = c.real * np.convolve(np.convolve(a, b), k)
+        out[:len(term)] += term
+    terms = {(int(n % B), int(n // B % B), int(n // (B * B))): sympy.RR(float(out[n])) for n in np.flatnonzero(out)}
+    return sympy.Poly.from_dict(terms or {(0, 0, 0): 0.0}, *XYZ, domain=sympy.RR)
