@@ -97,7 +97,7 @@ def _used_symbols(expr) -> set:
     term (and the symbols of its coefficients), an expression's free symbols."""
     if not isinstance(expr, sympy.Poly):
         return expr.free_symbols
-    used = {g for k, g in enumerate(expr.gens) if any(m[k] for m in expr.monoms())}
+    used = {g for g, degree in zip(expr.gens, expr.degree_list()) if degree > 0}
     return used | expr.free_symbols_in_domain
 
 
@@ -212,7 +212,8 @@ class PolynomialSystem:
             expr = expr.as_expr()        # other generators: through the expression
         if isinstance(expr, sympy.Poly):
             poly = in_generators(expr, gens)
-            degree = max((sum(m[:len(self.variables)]) for m in poly.monoms()), default=0)
+            terms = complex_terms(poly)
+            degree = max((sum(m[:len(self.variables)]) for m, _ in terms), default=0)
         else:
             if expr.has(sympy.nan, sympy.zoo, sympy.oo, -sympy.oo):
                 raise SystemFormatError(f"{label} has a coefficient that is not a finite number")
@@ -224,8 +225,10 @@ class PolynomialSystem:
         if degree > MAX_DEGREE:       # checked on the terms: a dense Poly of that degree is out of reach
             raise SystemFormatError(f"{label} has degree {degree}: a start system would need at least "
                                     f"{degree} paths, more than the {MAX_DEGREE} a solve may track")
-        poly = sympy.Poly(expanded, *gens) if poly is None else poly
-        for _, value in complex_terms(poly):
+        if poly is None:
+            poly = sympy.Poly(expanded, *gens)
+            terms = complex_terms(poly)
+        for _, value in terms:
             if not (math.isfinite(value.real) and math.isfinite(value.imag)):
                 raise SystemFormatError(f"{label} has a coefficient that is not a finite number: {value}")
         if poly.is_zero:

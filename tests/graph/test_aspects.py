@@ -206,3 +206,30 @@ def test_torus_views_on_and_near_its_events(torus, latitude, kind, below, above)
     for offset in (-0.1, -0.01, 0.01, 0.1):
         a = aspect_at(torus, view_at(latitude + offset))
         assert a.on_event is None and counts_of(a.to_dict()) == (above if offset > 0 else below), f"{offset}°"
+
+
+def test_the_contour_frame_change_is_the_substitution():
+    """The sweep frame's ``F(M X)`` (Kronecker substitution in numpy) is sympy's exact
+    substitution expanded, to rounding, and ``∇F · V`` and ``V^T H V`` built in the ring are
+    the expressions' sums."""
+    import sympy
+
+    from aspect_dist.graph.contour.generator import ContourGeometry, _linear_change
+    from aspect_dist.surfaces.implicit import XYZ
+
+    surface = example_surface("bean")
+    M = np.linalg.qr(np.random.default_rng(7).normal(size=(3, 3)))[0]
+    exact = sympy.Poly(sympy.expand(surface.F.subs({v: sum(sympy.Rational(float(M[i, j])) * XYZ[j] for j in range(3))
+                                                    for i, v in enumerate(XYZ)}, simultaneous=True)), *XYZ)
+    moved = _linear_change(surface.poly, M)
+    scale = max(abs(float(c)) for c in exact.coeffs())
+    for monom in set(exact.monoms()) | set(moved.monoms()):
+        assert abs(float(exact.coeff_monomial(monom)) - float(moved.coeff_monomial(monom))) < 1e-14 * scale
+    V = np.array([0.3, -0.5, 0.81]) / np.linalg.norm([0.3, -0.5, 0.81])
+    geometry = ContourGeometry(surface, V)
+    G = sum(float(V[i]) * surface.gradient[i] for i in range(3))
+    P = np.random.default_rng(8).normal(size=(5, 3))
+    values = geometry.contour.evaluate(P.astype(complex))[0]
+    assert np.allclose(values[:, 1], sympy.lambdify(XYZ, G)(*P.T), rtol=1e-12, atol=1e-12)
+    II = sum(float(V[i] * V[j]) * surface.hessian[i][j] for i in range(3) for j in range(3))
+    assert np.allclose(geometry.asymptotic(P), sympy.lambdify(XYZ, II)(*P.T), rtol=1e-12, atol=1e-12)
