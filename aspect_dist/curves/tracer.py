@@ -65,7 +65,6 @@ class CurveTracer:
         self.branches = 0           # branches marched so far
         others = [v for j, v in enumerate(system.variables) if j != sweep]
         self.others = others
-        self.expressions = [p.as_expr() for p in system.equations]
         self.slice_system = PolynomialSystem(system.equations, variables=others,
                                              parameters=[system.variables[sweep]])
         self._generic: dict = {}    # j -> (system, c*, finite solutions of the generic section X_j = c*)
@@ -99,8 +98,8 @@ class CurveTracer:
                 v = [sympy.Poly(s, *gens) for s in vs]
                 J = [[p.diff(x) for x in self.others] for p in P]
                 a = self._critical_a = np.random.default_rng(self.seed).normal(size=n)
-                eqs = P + [sum((J[i][j] * v[j] for j in range(1, n)), J[i][0] * v[0]) for i in range(n)]
-                eqs.append(sum((float(a[j]) * v[j] for j in range(1, n)), float(a[0]) * v[0]) - 1)
+                eqs = P + [sum(J[i][j] * v[j] for j in range(n)) for i in range(n)]
+                eqs.append(sum(float(a[j]) * v[j] for j in range(n)) - 1)
                 self._critical = (PolynomialSystem(eqs, variables=gens), [str(s) for s in vs])
             return self._critical
 
@@ -154,7 +153,7 @@ class CurveTracer:
     def _by_monodromy(self) -> tuple[np.ndarray, np.ndarray]:
         """The critical points by monodromy, all and the regular ones (complex); whether they
         are proved complete goes to ``critical_exact``, the run to ``monodromy``."""
-        M = CriticalMonodromy(self.expressions, self.system.variables, self.sweep, self.witness(self.sweep),
+        M = CriticalMonodromy([p.as_expr() for p in self.system.equations], self.system.variables, self.sweep, self.witness(self.sweep),
                               executor=self.executor, seed=self.seed)
         found = M.at_target()
         self.monodromy = {"loops": M.loops, "generic_critical_points": len(M.base), "trace_defect": M.defect,
@@ -340,7 +339,7 @@ class CurveTracer:
         alone)."""
         x = self.system.variables[j]
         others = [v for k, v in enumerate(self.system.variables) if k != j]
-        if any(not (e.free_symbols & set(others)) for e in self.expressions):
+        if any(all(p.degree(v) <= 0 for v in others) for p in self.system.equations):
             found = [_real_points(self._solve(PolynomialSystem([*self.system.equations, x - float(c)],
                                                                variables=self.system.variables),
                                               **self._start()).solutions(), self.lo, self.hi) for c in values]
