@@ -34,6 +34,12 @@ class EndgameOptions:
         min_radius: below it a path that has not converged fails.
         samples_per_loop: equally spaced samples per loop around ``t = 1``.
         max_winding: loops tried before giving up at one radius.
+        first_winding: loops tried at a path's first looped radius; a path whose loops did
+            not close within them is looped up to ``max_winding`` times at the radii after.
+            Most paths that look finite at a radius but do not close within two loops there
+            are not yet near their endpoint (on the torus's tangent-crossing sections most go
+            on to infinity), and a loop that never closes costs every loop allowed; an
+            endpoint of winding number above ``first_winding`` pays one radius more.
         cauchy_tol: relative agreement of two successive Cauchy estimates.
         cauchy_residual: largest backward error of an accepted Cauchy estimate.
         descent_tol: corrector tolerance between radii, where only the valuation (a few digits)
@@ -63,6 +69,7 @@ class EndgameOptions:
     min_radius: float = 1e-14
     samples_per_loop: int = 8
     max_winding: int = 16
+    first_winding: int = 2
     cauchy_tol: float = 1e-8
     closure_tol: float = 1e-7
     cauchy_residual: float = 1e-7
@@ -124,9 +131,10 @@ def row_scaled_condition(homotopy, X) -> np.ndarray:
         return condition_numbers(HX / np.maximum(np.abs(HX).max(axis=2, keepdims=True), 1e-300))
 
 
-def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOptions):
-    """Loop around ``t = 1`` at ``radius`` from ``X`` (tangents ``V``) until each path closes;
-    returns the estimates, the winding numbers (-1: did not close) and the steps taken."""
+def _cauchy_loops(homotopy, X, V, radius, limit, opts: EndgameOptions, topts: TrackerOptions):
+    """Loop around ``t = 1`` at ``radius`` from ``X`` (tangents ``V``) until each path closes,
+    path ``i`` at most ``limit[i]`` times; returns the estimates, the winding numbers (-1: did
+    not close) and the steps taken."""
     B = X.shape[0]
     M = opts.samples_per_loop
     start = X.copy()
@@ -136,7 +144,7 @@ def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOp
     steps = np.zeros(B, dtype=np.int64)
     active = np.arange(B)
     dtheta = 2 * np.pi / M
-    for loop in range(1, opts.max_winding + 1):
+    for loop in range(1, int(limit.max(initial=0)) + 1):
         for j in range(M):
             idx = active
             seg = ArcSegment(np.full(idx.size, radius), np.full(idx.size, (j + (loop - 1) * M) * dtheta),
@@ -152,10 +160,12 @@ def _cauchy_loops(homotopy, X, V, radius, opts: EndgameOptions, topts: TrackerOp
         closed = relative_distance(current[active], start[active]) < opts.closure_tol
         winding[active[closed]] = loop
         active = active[~closed]
+        spent = limit[active] <= loop
+        winding[active[spent]] = -1
+        active = active[~spent]
         total[active] += current[active]
         if not active.size:
             break
-    winding[active] = -1
     good = winding > 0
     estimate = np.full_like(X, np.nan)
     estimate[good] = total[good] / (M * winding[good])[:, None]
@@ -213,6 +223,7 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
     radius = opts.start_radius
     rho_prev = homogeneous_ratio(current, homotopy.columns)
     nu_prev = np.full(pending.size, np.nan)
+    limit = np.full(pending.size, opts.first_winding)
     previous = np.full_like(current, np.nan)
     while pending.size and radius * opts.ratio >= opts.min_radius:
         new_radius = radius * opts.ratio
@@ -244,7 +255,10 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
         steps[pending[finite]] += direct_steps
         out[pending[finished]], status[pending[finished]], winding[pending[finished]] = end, EndStatus.REGULAR, 1
         looping = np.setdiff1d(finite, finished)
-        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], tangent[looping], radius, opts, quick)
+        estimate, w, loop_steps = _cauchy_loops(homotopy, current[looping], tangent[looping], radius,
+                                                limit[looping], opts, quick)
+        unclosed = looping[w < 0]
+        limit[unclosed] = opts.max_winding
         steps[pending[looping]] += loop_steps
         estimates = np.full_like(current, np.nan)
         estimates[looping] = estimate
@@ -273,7 +287,7 @@ def endgame(homotopy, X: np.ndarray, V: np.ndarray, opts: EndgameOptions, topts:
         keep[converged] = False
         keep[finished] = False
         previous = estimates[keep]
-        rho_prev, nu_prev = rho[keep], nu[keep]
+        rho_prev, nu_prev, limit = rho[keep], nu[keep], limit[keep]
         pending, current, tangent = pending[keep], current[keep], tangent[keep]
     # out of radii: a path still diverging is at infinity, any other has failed
     last_diverging = pending[nu_prev > opts.valuation_min]

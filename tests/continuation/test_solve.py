@@ -42,6 +42,16 @@ def test_double_and_triple_roots_get_their_multiplicity():
     assert all(abs(d.x[0]) < 1e-5 for d in r.distinct)
 
 
+def test_a_root_of_any_multiplicity_up_to_the_loop_budget_is_found():
+    """Two loops at a path's first looped radius, and the whole budget (16) at the radii after
+    for a path they did not close: roots of multiplicity 5 and 16 keep their winding number."""
+    for k in (5, 16):
+        r = ad.solve([f"x^{k}", "y - 1"])
+        (s,) = r.distinct
+        assert s.kind is ReturnCode.SINGULAR and s.multiplicity == k and abs(s.x[1] - 1) < 1e-8
+        assert {p.winding_number for p in r.path_results} == {k}
+
+
 def test_close_distinct_roots_are_not_merged():
     for gap in (1e-4, 1e-6):
         r = ad.solve([f"(x - 1)*(x - 1 - {gap})", "y - 2"])
