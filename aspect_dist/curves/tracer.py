@@ -153,7 +153,8 @@ class CurveTracer:
     def _by_monodromy(self) -> tuple[np.ndarray, np.ndarray]:
         """The critical points by monodromy, all and the regular ones (complex); whether they
         are proved complete goes to ``critical_exact``, the run to ``monodromy``."""
-        M = CriticalMonodromy([p.as_expr() for p in self.system.equations], self.system.variables, self.sweep, self.witness(self.sweep),
+        expressions = [p.as_expr() for p in self.system.equations]
+        M = CriticalMonodromy(expressions, self.system.variables, self.sweep, self.witness(self.sweep),
                               executor=self.executor, seed=self.seed)
         found = M.at_target()
         self.monodromy = {"loops": M.loops, "generic_critical_points": len(M.base), "trace_defect": M.defect,
