@@ -18,6 +18,12 @@ small first wave:
   ``1 / OVERHEAD_RATIO`` of its measured work, nor smaller than the kind's ``min_items``
   (below which its own vectorized work runs part-empty; ``MIN_CHUNK`` for a kind without
   one), nor larger than ``max_items``;
+* while other batches share the workers (the traces of a graph run side by side), a batch
+  goes out in ``n_workers`` even chunks: the others' tasks keep every worker busy while its
+  last chunk finishes, and each chunk more costs its own tail (on the dimpled ball's events,
+  replayed in one process, the chunks cut for a lone batch took 10 % more seconds than the
+  whole batches, one chunk per worker 1.5 % less; ``benchmarks/bench_graph.py`` measures
+  what it gives a run);
 * but a batch of fewer than ``min_items`` per worker still goes to every worker, in
   ``n_workers`` even chunks: its items may be few and long (the paths a solve tracks again
   with the conservative preset take a third of a second each on a tangent-crossing system,
@@ -80,11 +86,13 @@ class Chunker:
         self.items_done += n_items
         self.seconds_done += seconds
 
-    def size(self) -> int:
-        """The size of the next chunk."""
+    def size(self, shared: bool = False) -> int:
+        """The size of the next chunk (``shared``: other batches are running on the workers)."""
         n, left, w = len(self.order), self.remaining, self.n_workers
         if w == 1:
             share = -(-n // CHECKPOINT_CHUNKS) if self.checkpointed else n
+        elif shared:
+            share = -(-n // w)
         elif self.chunks < w:
             share = -(-n // (FIRST_SHARE * w))
         else:
@@ -102,11 +110,12 @@ class Chunker:
             size = min(size, -(-n // CHECKPOINT_CHUNKS))
         return max(1, size)
 
-    def next(self) -> np.ndarray | None:
-        """The next chunk's item indices, or None when every item has been handed out."""
+    def next(self, shared: bool = False) -> np.ndarray | None:
+        """The next chunk's item indices, or None when every item has been handed out
+        (``shared``: other batches are running on the workers)."""
         if not self.remaining:
             return None
-        size = self.size()
+        size = self.size(shared)
         chunk = self.order[self.given:self.given + size]
         self.given += size
         self.chunks += 1

@@ -58,6 +58,7 @@ class ScheduledExecutor(Executor):
         self.task_seconds = 0.0
         self._started = False
         self._sent: set[str] = set()          # plans already sent to the workers
+        self._streaming = 0                   # batches whose tasks are being handed out now
         self._lock = threading.Lock()         # batches may come from several threads at once
 
     @property
@@ -144,6 +145,8 @@ class ScheduledExecutor(Executor):
         failures: dict[int, int] = {}
         retry: list[int] = []
         stream = self.backend.stream()
+        with self._lock:
+            self._streaming += 1
         try:
             while True:
                 while len(chunks) - len(retry) < IN_FLIGHT * self.n_workers and (retry or chunker.remaining):
@@ -152,7 +155,7 @@ class ScheduledExecutor(Executor):
                         plan = batch.plan_bytes
                     else:
                         task_id = chunker.chunks
-                        chunks[task_id] = chunker.next()
+                        chunks[task_id] = chunker.next(shared=self._streaming > 1)
                         failures[task_id] = 0
                         plan = batch.plan_bytes if inline or (first and task_id < FIRST_WAVE * self.n_workers) else None
                     stream.submit(task_id, batch.task(chunks[task_id]), plan)
@@ -174,4 +177,6 @@ class ScheduledExecutor(Executor):
                 else:
                     yield chunks.pop(task_id), msgpack.unpackb(outcome)
         finally:
+            with self._lock:
+                self._streaming -= 1
             stream.close()

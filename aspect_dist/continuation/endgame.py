@@ -21,7 +21,7 @@ from enum import IntEnum
 import numpy as np
 
 from .linalg import batched_solve, condition_numbers, max_norm
-from .tracker import ArcSegment, LineSegment, TrackerOptions, TrackStatus, relative_distance, track
+from .tracker import LineSegment, TrackerOptions, TrackStatus, relative_distance, track, track_loops
 
 
 @dataclass(frozen=True)
@@ -133,39 +133,11 @@ def row_scaled_condition(homotopy, X) -> np.ndarray:
 
 def _cauchy_loops(homotopy, X, V, radius, limit, opts: EndgameOptions, topts: TrackerOptions):
     """Loop around ``t = 1`` at ``radius`` from ``X`` (tangents ``V``) until each path closes,
-    path ``i`` at most ``limit[i]`` times; returns the estimates, the winding numbers (-1: did
-    not close) and the steps taken."""
-    B = X.shape[0]
+    path ``i`` at most ``limit[i]`` times; returns the estimates (the mean of the samples, the
+    trapezoid rule of Cauchy's integral formula), the winding numbers (-1: did not close) and
+    the steps taken."""
     M = opts.samples_per_loop
-    start = X.copy()
-    total = X.copy()
-    current, tangent = X.copy(), V.copy()
-    winding = np.zeros(B, dtype=np.int64)
-    steps = np.zeros(B, dtype=np.int64)
-    active = np.arange(B)
-    dtheta = 2 * np.pi / M
-    for loop in range(1, int(limit.max(initial=0)) + 1):
-        for j in range(M):
-            idx = active
-            seg = ArcSegment(np.full(idx.size, radius), np.full(idx.size, (j + (loop - 1) * M) * dtheta),
-                             np.full(idx.size, dtheta))
-            st = track(homotopy, current[idx], seg, topts, tangent[idx])
-            steps[idx] += st.steps
-            current[idx], tangent[idx] = st.X, st.dXdt
-            ok = st.status == TrackStatus.DONE
-            winding[idx[~ok]] = -1
-            active = idx[ok]
-            if j < M - 1:
-                total[active] += current[active]
-        closed = relative_distance(current[active], start[active]) < opts.closure_tol
-        winding[active[closed]] = loop
-        active = active[~closed]
-        spent = limit[active] <= loop
-        winding[active[spent]] = -1
-        active = active[~spent]
-        total[active] += current[active]
-        if not active.size:
-            break
+    total, winding, steps = track_loops(homotopy, X, V, radius, limit, M, opts.closure_tol, topts)
     good = winding > 0
     estimate = np.full_like(X, np.nan)
     estimate[good] = total[good] / (M * winding[good])[:, None]

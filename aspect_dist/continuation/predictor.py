@@ -36,17 +36,17 @@ RK4_NODES = (0.5, 0.5, 1.0)
 
 
 @numba.njit(cache=True, nogil=True)
-def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok):
+def rk4(L, lane_sp, xs, vs, taus, hh, kind, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok):
     """Predict ``xp[l] ≈ X(τ_l + hh_l)`` for the lanes ``l < L`` (local error ``O(h^5)``).
 
-    ``vs`` holds the tangents ``dX/dt`` at ``xs``; ``ok[l]`` becomes False where a stage met a
-    singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the homotopy's arrays.
+    ``lane_sp[l]`` holds the parameters of lane ``l``'s segment and ``vs`` the tangents ``dX/dt``
+    at ``xs``; ``ok[l]`` becomes False where a stage met a singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the homotopy's arrays.
     """
     N = xs.shape[1]
     rates = kernel[11]
     for l in range(L):
         ok[l] = True
-        dt = segment_dt(kind, SP[lane_path[l]], taus[l])
+        dt = segment_dt(kind, lane_sp[l], taus[l])
         for j in range(N):
             K[0, l, j] = vs[l, j] * dt
     for s in range(3):
@@ -54,12 +54,12 @@ def rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi,
         for l in range(L):
             for j in range(N):
                 Ys[l, j] = xs[l, j] + (c * hh[l]) * K[s, l, j]
-            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + c * hh[l])
+            ts[l] = segment_t(kind, lane_sp[l], taus[l] + c * hh[l])
         evaluate_lanes(Ys, ts, L, N, q0, dq, kernel, ws, Yr, Yi)
         for l in range(L):
             if ok[l]:
                 if lane_newton_tangent(ws, l, Ys[l], rates, A, M, R):
-                    dt = segment_dt(kind, SP[lane_path[l]], taus[l] + c * hh[l])
+                    dt = segment_dt(kind, lane_sp[l], taus[l] + c * hh[l])
                     for j in range(N):
                         K[s + 1, l, j] = R[j, 1] * dt
                 else:

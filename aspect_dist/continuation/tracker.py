@@ -11,6 +11,8 @@ of a path does not depend on the batch it was tracked in.  Step control is per p
 step the next one is scaled by ``(target / e)^(1/5)`` where ``e`` is the first Newton update (an
 estimate of the order-4 predictor's local error), within ``[1/2, 2]``; a rejected step halves it.
 A path whose step falls below ``min_step`` is *stalled* (singular endpoint ahead, or a failure).
+The Cauchy endgame's loops around ``t = 1`` run in the same kernel (:func:`track_loops`): a
+path goes from arc to arc in its lane until it closes up.
 """
 
 from __future__ import annotations
@@ -104,11 +106,42 @@ class TrackState:
 
 
 @numba.njit(cache=True, nogil=True)
+def _next_arc(p, x, v, arcs, samples, limit, closure_tol, start, total, winding):
+    """Whether path ``p``, at ``x`` (tangent ``v``) after ``arcs`` arcs of its loops, goes on to
+    the next arc.  At the end of a loop it stops where it has closed up on ``start[p]``
+    (relative distance below ``closure_tol``; ``winding[p]`` becomes the loops taken) or has
+    gone ``limit[p]`` times round; a path going on adds ``x`` to ``total[p]``."""
+    N = x.size
+    if arcs % samples == 0:
+        loop = arcs // samples
+        gap, size = 0.0, 0.0
+        for j in range(N):
+            gap = max(gap, abs(x[j] - start[p, j]))
+            size = max(size, abs(x[j]))
+        if gap / (1.0 + size) < closure_tol:
+            winding[p] = loop
+            return False
+        if limit[p] <= loop:
+            return False
+    for j in range(N):
+        if not (np.isfinite(x[j]) and np.isfinite(v[j])):
+            return False
+        total[p, j] += x[j]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
 def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_iterations, target,
                   q0, dq, A, start_forms, start_counts, start_gamma, eq_starts, coefs, fac_starts, fac_vars,
-                  fac_exps, col_deg, path_powers,
+                  fac_exps, col_deg, path_powers, limit, samples, closure_tol, origin, total, winding,
                   tau_out, status_out, steps_out, rejected_out):
+    """Track the paths ``X`` (tangents ``V``) along their segments ``SP``; with loops
+    (``limit`` not empty, arcs ``SP`` of ``2π / samples`` from angle 0), path ``p`` goes on
+    from arc to arc around the circle until it closes up on ``origin[p]`` (``winding[p]``: the
+    loops it took) or has gone ``limit[p]`` times round; ``total[p]`` adds up the points where
+    its arcs begin (:func:`track_loops`)."""
     B, N = X.shape
+    looping = limit.size > 0
     n = eq_starts.size - 1
     m = N + q0.size
     lane_powers = np.zeros((LANES, path_powers.shape[1]))       # each lane's path's exponents
@@ -128,6 +161,8 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
     taus, hs, hh, first = np.zeros(LANES), np.zeros(LANES), np.zeros(LANES), np.zeros(LANES)
     steps, rejected = np.zeros(LANES, dtype=np.int64), np.zeros(LANES, dtype=np.int64)
     lane_path = np.zeros(LANES, dtype=np.int64)
+    lane_sp = np.zeros((LANES, 3), dtype=np.complex128)        # each lane's segment
+    arcs = np.zeros(LANES, dtype=np.int64)                      # arcs each lane's path has finished
     ok = np.zeros(LANES, dtype=np.bool_)
     converged = np.zeros(LANES, dtype=np.bool_)
     following = 0   # the next path waiting for a lane
@@ -149,11 +184,12 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
                 xs[L, j] = X[p, j]
                 vs[L, j] = V[p, j]
             lane_powers[L] = path_powers[p]
-            taus[L], hs[L], steps[L], rejected[L] = 0.0, h0, 0, 0
+            lane_sp[L] = SP[p]
+            taus[L], hs[L], steps[L], rejected[L], arcs[L] = 0.0, h0, 0, 0, 0
             L += 1
         if not has_v and L > start:               # tangents at the new start points
             for l in range(start, L):
-                ts[l] = segment_t(kind, SP[lane_path[l]], 0.0)
+                ts[l] = segment_t(kind, lane_sp[l], 0.0)
             fresh = kernel[:10] + (lane_powers[start:], kernel[11])
             evaluate_lanes(xs[start:], ts[start:], L - start, N, q0, dq, fresh, ws, Yr, Yi)
             for l in range(start, L):
@@ -164,9 +200,9 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
             break
         for l in range(L):
             hh[l] = min(hs[l], 1.0 - taus[l])
-        rk4(L, lane_path, xs, vs, taus, hh, kind, SP, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok)
+        rk4(L, lane_sp, xs, vs, taus, hh, kind, q0, dq, A, kernel, ws, Yr, Yi, M, R, K, Ys, ts, xp, ok)
         for l in range(L):
-            ts[l] = segment_t(kind, SP[lane_path[l]], taus[l] + hh[l])
+            ts[l] = segment_t(kind, lane_sp[l], taus[l] + hh[l])
         newton(L, ok, xp, ts, tol, max_iterations, q0, dq, A, kernel, ws, Yr, Yi, M, R, vnew, converged, first)
         for l in range(L - 1, -1, -1):
             p = lane_path[l]
@@ -188,11 +224,20 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
             if status == 0 and not (hs[l] >= h_min and steps[l] < max_steps):
                 status = STALLED
             if status:
+                steps_out[p] += steps[l]
+                rejected_out[p] += rejected[l]
+            if status == DONE and looping:
+                arcs[l] += 1
+                if _next_arc(p, xs[l], vs[l], arcs[l], samples, limit, closure_tol, origin, total, winding):
+                    lane_sp[l, 1] = arcs[l] * lane_sp[l, 2].real
+                    taus[l], hs[l], steps[l], rejected[l] = 0.0, h0, 0, 0
+                    status = 0
+            if status:
                 status_out[p] = status
                 for j in range(N):
                     X[p, j] = xs[l, j]
                     V[p, j] = vs[l, j]
-                tau_out[p], steps_out[p], rejected_out[p] = taus[l], steps[l], rejected[l]
+                tau_out[p] = taus[l]
                 L -= 1                              # the last active lane moves into this one
                 if l != L:
                     lane_path[l] = lane_path[L]
@@ -200,7 +245,13 @@ def _track_kernel(X, V, has_v, kind, SP, h0, h_max, h_min, max_steps, tol, max_i
                         xs[l, j] = xs[L, j]
                         vs[l, j] = vs[L, j]
                     lane_powers[l] = lane_powers[L]
-                    taus[l], hs[l], steps[l], rejected[l] = taus[L], hs[L], steps[L], rejected[L]
+                    lane_sp[l] = lane_sp[L]
+                    taus[l], hs[l], steps[l], rejected[l], arcs[l] = taus[L], hs[L], steps[L], rejected[L], arcs[L]
+
+
+# the kernel's loop arguments (limit, samples, closure_tol, origin, total, winding) for no loops
+NO_LOOPS = (np.zeros(0, dtype=np.int64), 1, 0.0, np.zeros((0, 0), dtype=np.complex128),
+            np.zeros((0, 0), dtype=np.complex128), np.zeros(0, dtype=np.int64))
 
 
 def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["default"],
@@ -212,6 +263,40 @@ def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["
         powers: ``(B, P)``, each path's exponents of a powered homotopy (see
             :class:`.homotopy.Homotopy`).
     """
+    if homotopy.powered != (powers is not None):
+        raise ValueError("track: a powered homotopy needs the paths' powers, and only it takes them")
+    B = X0.shape[0]
+    path_powers = np.zeros((B, 0)) if powers is None else np.ascontiguousarray(powers, dtype=np.float64)
+    return _run(homotopy, X0, dXdt, segment, options, path_powers, NO_LOOPS)
+
+
+def track_loops(homotopy, X0: np.ndarray, dXdt: np.ndarray, radius: float, limit: np.ndarray, samples: int,
+                closure_tol: float, options: TrackerOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Loop every row of ``X0 (B, N)`` (tangents ``dXdt``) around ``t = 1`` on the circle
+    ``|1 - t| = radius``, in arcs of ``2π / samples``, until it closes up on its start (relative
+    distance below ``closure_tol``) or has gone ``limit[i]`` times round.
+
+    A path runs all its arcs in one lane, each arc tracked as :func:`track` tracks an
+    :class:`ArcSegment` (the same steps, from the same step size, so the same endpoints): one
+    call for the loops at a radius, not one per arc, and no path waits at the end of an arc for
+    the slowest of the others.
+
+    Returns:
+        the sums of the points where each path's arcs begin (``samples · winding`` of them for
+        a path that closed up), the winding numbers (-1: did not close, or an arc stalled) and
+        the steps taken.
+    """
+    B = X0.shape[0]
+    start = np.array(X0, dtype=np.complex128)
+    loops = (np.asarray(limit, dtype=np.int64), int(samples), float(closure_tol), start, start.copy(),
+             np.full(B, -1, dtype=np.int64))
+    arcs = ArcSegment(np.full(B, radius), np.zeros(B), np.full(B, 2 * np.pi / samples))
+    state = _run(homotopy, X0, dXdt, arcs, options, np.zeros((B, 0)), loops)
+    return loops[4], loops[5], state.steps
+
+
+def _run(homotopy, X0, dXdt, segment, o: TrackerOptions, path_powers, loops) -> TrackState:
+    """:func:`_track_kernel` on copies of ``X0`` and ``dXdt`` (zeros where not given)."""
     B = X0.shape[0]
     X = np.array(X0, dtype=np.complex128)
     V = np.zeros_like(X) if dXdt is None else np.array(dXdt, dtype=np.complex128)
@@ -219,13 +304,9 @@ def track(homotopy, X0: np.ndarray, segment, options: TrackerOptions = PRESETS["
     status = np.full(B, TrackStatus.ACTIVE, dtype=np.int8)
     steps = np.zeros(B, dtype=np.int64)
     rejected = np.zeros(B, dtype=np.int64)
-    if homotopy.powered != (powers is not None):
-        raise ValueError("track: a powered homotopy needs the paths' powers, and only it takes them")
-    path_powers = np.zeros((B, 0)) if powers is None else np.ascontiguousarray(powers, dtype=np.float64)
-    o = options
     _track_kernel(X, V, dXdt is not None, segment.kind, segment.params, o.initial_step, o.max_step,
                   o.min_step, o.max_steps, o.corrector_tol, o.max_corrector_iterations, o.predictor_target,
-                  *homotopy.kernel_arguments, path_powers, tau, status, steps, rejected)
+                  *homotopy.kernel_arguments, path_powers, *loops, tau, status, steps, rejected)
     return TrackState(X, V, tau, status, steps, rejected)
 
 

@@ -52,3 +52,19 @@ def test_a_batch_of_fewer_than_the_kinds_minimum_per_worker_goes_to_every_worker
 def test_one_worker_takes_the_batch_in_one_task_or_in_checkpointed_pieces():
     assert [len(c) for c in _drain(Chunker(np.arange(924), 1, 1e-3))] == [924]
     assert len(_drain(Chunker(np.arange(924), 1, 1e-3, checkpointed=True))) == CHECKPOINT_CHUNKS
+
+
+def test_a_batch_sharing_the_workers_goes_out_in_one_even_chunk_per_worker():
+    def drain_shared(chunker):
+        chunks = []
+        while (chunk := chunker.next(shared=True)) is not None:
+            chunks.append(chunk)
+            chunker.record(len(chunk), 1e-3 * len(chunk))
+        return chunks
+
+    assert [len(c) for c in drain_shared(Chunker(np.arange(1824), 2, 0.2e-3, min_items=64))] == [912, 912]
+    assert [len(c) for c in drain_shared(Chunker(np.arange(1000), 3, 0.2e-3, min_items=64))] == [334, 334, 332]
+    chunks = drain_shared(Chunker(np.arange(1000), 2, 0.2e-3, checkpointed=True))
+    assert len(chunks) == CHECKPOINT_CHUNKS and np.array_equal(np.concatenate(chunks), np.arange(1000))
+    alone = _drain(Chunker(np.arange(1824), 2, 0.2e-3, min_items=64))
+    assert len(alone) > 2 and len(alone[0]) == -(-1824 // (FIRST_SHARE * 2))
