@@ -20,9 +20,9 @@ small first wave:
   one), nor larger than ``max_items``;
 * while other batches share the workers (the traces of a graph run side by side), a batch
   goes out in ``n_workers`` even chunks: the others' tasks keep every worker busy while its
-  last chunk finishes, and each chunk more costs its own tail (on the dimpled ball's events,
-  replayed in one process, the chunks cut for a lone batch took 10 % more seconds than the
-  whole batches, one chunk per worker 1.5 % less; ``benchmarks/bench_graph.py`` measures
+  last chunk finishes, and each further chunk costs its own tail (on the dimpled ball's events,
+  replayed in one process, the chunks cut for a lone batch took 10–17 % more seconds than the
+  whole batches, one chunk per worker 1.5 % fewer; ``benchmarks/bench_graph.py`` measures
   what it gives a run);
 * but a batch of fewer than ``min_items`` per worker still goes to every worker, in
   ``n_workers`` even chunks: its items may be few and long (the paths a solve tracks again
