@@ -40,7 +40,8 @@ def rk4(L, lane_sp, xs, vs, taus, hh, kind, q0, dq, A, kernel, ws, Yr, Yi, M, R,
     """Predict ``xp[l] ≈ X(τ_l + hh_l)`` for the lanes ``l < L`` (local error ``O(h^5)``).
 
     ``lane_sp[l]`` holds the parameters of lane ``l``'s segment and ``vs`` the tangents ``dX/dt``
-    at ``xs``; ``ok[l]`` becomes False where a stage met a singular Jacobian.  ``K``, ``Ys``, ``ts`` are scratch; ``kernel`` the homotopy's arrays.
+    at ``xs``; ``ok[l]`` becomes False where a stage met a singular Jacobian.  ``K``, ``Ys``,
+    ``ts`` are scratch; ``kernel`` the homotopy's arrays.
     """
     N = xs.shape[1]
     rates = kernel[11]

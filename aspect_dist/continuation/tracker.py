@@ -288,11 +288,11 @@ def track_loops(homotopy, X0: np.ndarray, dXdt: np.ndarray, radius: float, limit
     """
     B = X0.shape[0]
     start = np.array(X0, dtype=np.complex128)
-    loops = (np.asarray(limit, dtype=np.int64), int(samples), float(closure_tol), start, start.copy(),
-             np.full(B, -1, dtype=np.int64))
+    total, winding = start.copy(), np.full(B, -1, dtype=np.int64)
+    loops = (np.asarray(limit, dtype=np.int64), int(samples), float(closure_tol), start, total, winding)
     arcs = ArcSegment(np.full(B, radius), np.zeros(B), np.full(B, 2 * np.pi / samples))
     state = _run(homotopy, X0, dXdt, arcs, options, np.zeros((B, 0)), loops)
-    return loops[4], loops[5], state.steps
+    return total, winding, state.steps
 
 
 def _run(homotopy, X0, dXdt, segment, o: TrackerOptions, path_powers, loops) -> TrackState:

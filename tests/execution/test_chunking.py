@@ -6,9 +6,9 @@ import pytest
 from scheduler.chunking import CHECKPOINT_CHUNKS, FIRST_SHARE, OVERHEAD_RATIO, Chunker
 
 
-def _drain(chunker, seconds_per_item=1e-3):
+def _drain(chunker, seconds_per_item=1e-3, shared=False):
     chunks = []
-    while (chunk := chunker.next()) is not None:
+    while (chunk := chunker.next(shared)) is not None:
         chunks.append(chunk)
         chunker.record(len(chunk), seconds_per_item * len(chunk))
     return chunks
@@ -55,16 +55,12 @@ def test_one_worker_takes_the_batch_in_one_task_or_in_checkpointed_pieces():
 
 
 def test_a_batch_sharing_the_workers_goes_out_in_one_even_chunk_per_worker():
-    def drain_shared(chunker):
-        chunks = []
-        while (chunk := chunker.next(shared=True)) is not None:
-            chunks.append(chunk)
-            chunker.record(len(chunk), 1e-3 * len(chunk))
-        return chunks
+    def sizes(chunker):
+        return [len(c) for c in _drain(chunker, shared=True)]
 
-    assert [len(c) for c in drain_shared(Chunker(np.arange(1824), 2, 0.2e-3, min_items=64))] == [912, 912]
-    assert [len(c) for c in drain_shared(Chunker(np.arange(1000), 3, 0.2e-3, min_items=64))] == [334, 334, 332]
-    chunks = drain_shared(Chunker(np.arange(1000), 2, 0.2e-3, checkpointed=True))
+    assert sizes(Chunker(np.arange(1824), 2, 0.2e-3, min_items=64)) == [912, 912]
+    assert sizes(Chunker(np.arange(1000), 3, 0.2e-3, min_items=64)) == [334, 334, 332]
+    chunks = _drain(Chunker(np.arange(1000), 2, 0.2e-3, checkpointed=True), shared=True)
     assert len(chunks) == CHECKPOINT_CHUNKS and np.array_equal(np.concatenate(chunks), np.arange(1000))
     alone = _drain(Chunker(np.arange(1824), 2, 0.2e-3, min_items=64))
     assert len(alone) > 2 and len(alone[0]) == -(-1824 // (FIRST_SHARE * 2))

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from aspect_dist.continuation.execution import Batch
+from aspect_dist.continuation.execution import Batch, concatenate
 from aspect_dist.continuation.solve import TRACK, make_plan
 from scheduler import open_executor
 
@@ -16,15 +16,12 @@ def test_a_batch_started_while_another_streams_goes_out_in_one_chunk_per_worker(
     with open_executor("processes", 2) as ex:
         reference = list(ex.run(alone))
         running = ex.run(first)
-        parts = [next(running)]                  # the first batch's tasks are being handed out
+        next(running)                            # the first batch's tasks are being handed out
         shared = list(ex.run(second))
-        parts += list(running)
+        list(running)
     assert alone.stats["tasks"] > 2 and second.stats["tasks"] == 2 and len(shared) == 2
     assert sorted(len(chunk) for chunk, _ in shared) == [180, 180]
-    order = np.argsort(np.concatenate([chunk for chunk, _ in shared]))
-    expected = np.argsort(np.concatenate([chunk for chunk, _ in reference]))
-    for key, column in shared[0][1].items():
+    got, want = concatenate(shared, len(paths)), concatenate(reference, len(paths))
+    for key, column in want.items():
         if isinstance(column, np.ndarray):
-            got = np.concatenate([c[key] for _, c in shared])[order]
-            want = np.concatenate([c[key] for _, c in reference])[expected]
-            assert np.array_equal(got, want, equal_nan=True), key
+            assert np.array_equal(got[key], column, equal_nan=True), key
