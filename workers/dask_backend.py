@@ -8,64 +8,71 @@ nanny starts, only cost the tasks dask then runs again.
 from __future__ import annotations
 
 import logging
+import queue
 import time
 
-from aspect_dist.continuation.tasks import run_task, warm_up
+from aspect_dist.continuation.tasks import run_task
 from aspect_dist.errors import InvalidInputError, SolveError
 
-from .base import Backend, TaskStream, outcome
+from .base import Backend, TaskStream, outcome, prepare_worker
 
 CONNECT_TIMEOUT = "15s"    # to reach the scheduler, and for its first worker to join
-WAIT_SECONDS = 0.002        # how often a wait for tasks looks for finished ones
-POLL_SECONDS = 1.0          # how often it looks at the cluster's health
+POLL_SECONDS = 1.0          # how often a wait for tasks that finds none looks at the cluster's health
 WORKERLESS_SECONDS = 60     # a cluster without a worker for this long ends the run
 
 
 def local_cluster(n_workers: int):
-    """A ``LocalCluster`` of single-threaded worker processes on this machine."""
+    """A ``LocalCluster`` of single-threaded worker processes on this machine.
+
+    The cluster's own clocks are slowed down: on a machine whose cores all track paths, the
+    cycles they take are the workers' (its scheduler and the nannies run in this process).
+    Its workers are spawned, not forked: the nannies start them from a thread of this process
+    while its event loop runs, and a fork there can copy a lock another thread holds (a worker
+    started while a log line was being written never came up).
+    """
     import dask
     from distributed import LocalCluster
 
-    # the workers' statistical profiler samples the tracking thread every 10 ms: not here
-    with dask.config.set({"distributed.worker.profile.enabled": False}):
+    settings = {
+        "distributed.worker.multiprocessing-method": "spawn",
+        "distributed.worker.profile.enabled": False,         # it samples the tracking thread every 10 ms
+        "distributed.admin.tick.interval": "1s",               # event-loop health, every 20 ms by default
+        "distributed.admin.system-monitor.interval": "2s",     # the dashboard's CPU and memory figures
+        "distributed.worker.memory.monitor-interval": "1s",    # the memory limit, every 100 ms by default
+    }
+    with dask.config.set(settings):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                             dashboard_address=None, silence_logs=logging.ERROR)
 
 
 class DaskStream(TaskStream):
-    """A batch's tasks as dask futures; a wait for them looks at the cluster's health every
-    :data:`POLL_SECONDS`."""
+    """A batch's tasks as dask futures.  Each future puts itself on a queue when it finishes,
+    and a wait blocks on that queue, looking at the cluster's health after every
+    :data:`POLL_SECONDS` without a result."""
 
     def __init__(self, backend: "DaskBackend"):
-        from distributed import as_completed
-
         self._backend = backend
         self._futures: dict = {}            # future -> task id
-        try:
-            self._finished = as_completed(loop=backend.client.loop)
-        except Exception as exc:
-            raise backend.lost(exc) from None
-        self._ready: list = []
+        self._finished: queue.SimpleQueue = queue.SimpleQueue()
 
     def submit(self, task_id, task, plan):
         try:
             future = self._backend.client.submit(run_task, task, plan, pure=False)
-            self._finished.add(future)
         except Exception as exc:
             raise self._backend.lost(exc) from None
         self._futures[future] = task_id
+        future.add_done_callback(self._finished.put)
 
     def next(self):
-        checked, workerless_since = time.monotonic(), None
-        while not self._ready:
-            if self._finished.has_ready():
-                self._ready.extend(self._finished.next_batch(block=False))
-                break
-            time.sleep(WAIT_SECONDS)
-            if time.monotonic() - checked > POLL_SECONDS:
-                workerless_since, checked = self._backend.check_health(workerless_since), time.monotonic()
-        future = self._ready.pop(0)
-        return self._futures.pop(future), outcome(future.result)
+        workerless_since = None
+        while True:
+            try:
+                future = self._finished.get(timeout=POLL_SECONDS)
+            except queue.Empty:
+                workerless_since = self._backend.check_health(workerless_since)
+                continue
+            if future in self._futures:         # not one cancelled by close()
+                return self._futures.pop(future), outcome(future.result)
 
     def close(self):
         for future in self._futures:
@@ -123,10 +130,11 @@ class DaskBackend(Backend):
         self._warm_up()
 
     def _warm_up(self) -> None:
-        """Load the kernels on the workers there now (a worker that joins later, or one whose
-        warm-up fails, loads them with its first task)."""
+        """Make the workers there now ready (:func:`~workers.base.prepare_worker`: one BLAS
+        thread, the kernels loaded); a worker that joins later, or one whose warm-up fails,
+        loads the kernels with its first task."""
         try:
-            self._client.run(warm_up)
+            self._client.run(prepare_worker)
         except Exception:                 # nothing is lost: only time
             pass
 

@@ -81,14 +81,29 @@ def test_identical_json_on_every_backend_and_worker_count(run, system_files, ser
     assert summary["failed"] == 0 and summary["nonsingular"] == {"cyclic5": 70, "katsura5": 32, "dense": 27}[system]
 
 
+def _worker_settings():
+    """What a dask worker runs with: its profiler, event-loop tick, memory monitor, BLAS threads."""
+    import dask
+    from threadpoolctl import threadpool_info
+
+    get = dask.config.get
+    blas = {pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"} or {1}
+    return (get("distributed.worker.profile.enabled"), get("distributed.admin.tick.interval"),
+            get("distributed.worker.memory.monitor-interval"), max(blas))
+
+
 @pytest.mark.dask
 def test_identical_json_on_a_dask_cluster_of_more_workers_than_cores():
     """Twice as many single-threaded workers as the machine has cores: the tasks, and the
-    mixed-cell search, are cut for all of them, and the result is the serial one."""
+    mixed-cell search, are cut for all of them, and the result is the serial one.  The workers
+    run with the cluster's clocks slowed down and one BLAS thread."""
     workers = 2 * (os.cpu_count() or 1)
     expected = ad.solve(ad.example_system("cyclic6")).to_json()
     with ad.executor("dask", workers=workers) as ex:
         assert ex.n_workers == workers
+        settings = ex.backend.client.run(_worker_settings)
+        assert len(settings) == workers
+        assert set(settings.values()) == {(False, "1s", "1s", 1)}
         result = ad.solve(ad.example_system("cyclic6"), executor=ex)
         assert ex.batches == 2 and ex.tasks > workers       # the mixed cells' subtrees, then the paths
     assert result.stats["workers"] == workers
