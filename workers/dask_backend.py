@@ -11,10 +11,10 @@ import logging
 import queue
 import time
 
-from aspect_dist.continuation.tasks import run_task
+from aspect_dist.continuation.tasks import run_task, warm_up
 from aspect_dist.errors import InvalidInputError, SolveError
 
-from .base import Backend, TaskStream, outcome, prepare_worker
+from .base import Backend, TaskStream, outcome
 
 CONNECT_TIMEOUT = "15s"    # to reach the scheduler, and for its first worker to join
 POLL_SECONDS = 1.0          # how often a wait for tasks that finds none looks at the cluster's health
@@ -27,8 +27,8 @@ def local_cluster(n_workers: int):
     The cluster's own clocks are slowed down: on a machine whose cores all track paths, the
     cycles they take are the workers' (its scheduler and the nannies run in this process).
     Its workers are spawned, not forked: the nannies start them from a thread of this process
-    while its event loop runs, and a fork there can copy a lock another thread holds (a worker
-    started while a log line was being written never came up).
+    while its event loop runs, and a fork there copies the locks other threads hold (a worker
+    forked while a log line was being written hung before it joined).
     """
     import dask
     from distributed import LocalCluster
@@ -130,11 +130,11 @@ class DaskBackend(Backend):
         self._warm_up()
 
     def _warm_up(self) -> None:
-        """Make the workers there now ready (:func:`~workers.base.prepare_worker`: one BLAS
-        thread, the kernels loaded); a worker that joins later, or one whose warm-up fails,
-        loads the kernels with its first task."""
+        """Load the kernels on the workers there now (a worker that joins later, or one whose
+        warm-up fails, loads them with its first task).  Their nannies start them with one
+        BLAS thread (dask's ``distributed.nanny.pre-spawn-environ``)."""
         try:
-            self._client.run(prepare_worker)
+            self._client.run(warm_up)
         except Exception:                 # nothing is lost: only time
             pass
 
