@@ -71,8 +71,7 @@ class DaskStream(TaskStream):
             except queue.Empty:
                 workerless_since = self._backend.check_health(workerless_since)
                 continue
-            if future in self._futures:         # not one cancelled by close()
-                return self._futures.pop(future), outcome(future.result)
+            return self._futures.pop(future), outcome(future.result)
 
     def close(self):
         for future in self._futures:
