@@ -260,13 +260,23 @@ def _emit_json(target: str | None, document: str) -> bool:
 
 def _on_executor(args, work) -> int:
     """``work(executor)`` on the executor the arguments name, opened for the whole command;
-    under MPI only rank 0 runs it (the other ranks serve its tasks, then return 0)."""
+    under MPI only rank 0 runs it (the other ranks serve its tasks, then return 0).  A local
+    dask cluster starts while ``work`` reads its input: an error there is printed at once, and
+    the command returns once the cluster, waited for, is stopped."""
     from scheduler import open_executor
 
     with open_executor(args.backend, args.workers, args.scheduler) as ex:
         if ex.is_root:
-            return work(ex)
+            try:
+                return work(ex)
+            except AspectDistError as exc:
+                return _error(exc)
     return 0
+
+
+def _error(exc: AspectDistError) -> int:
+    print(f"aspect-dist: error: {exc}", file=sys.stderr, flush=True)
+    return EXIT_USAGE
 
 
 def _solve(args) -> int:
@@ -324,14 +334,18 @@ def _report_curve(args, graph) -> int:
 def _events(args) -> int:
     from .events.tracing import visual_events
 
-    surface = load_surface(args.surface, None if args.box is None else tuple(args.box), args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
     out = _output_directory(args.out)
-    started = time.perf_counter()
-    stats: dict = {}
-    return _on_executor(args, lambda ex: _write_events(args, out, surface, started, visual_events(
-        surface, kinds=kinds, critical=args.critical, executor=ex, seed=args.seed, stats=stats,
-        report=lambda line: print(line, file=sys.stderr, flush=True)), stats))
+
+    def work(ex):                     # the surface is read and proved smooth while a cluster starts
+        surface = load_surface(args.surface, None if args.box is None else tuple(args.box), args.seed)
+        started = time.perf_counter()
+        stats: dict = {}
+        return _write_events(args, out, surface, started, visual_events(
+            surface, kinds=kinds, critical=args.critical, executor=ex, seed=args.seed, stats=stats,
+            report=lambda line: print(line, file=sys.stderr, flush=True)), stats)
+
+    return _on_executor(args, work)
 
 
 def _write_events(args, out: Path, surface, started: float, events, stats) -> int:
@@ -362,15 +376,19 @@ def _graph(args) -> int:
     from .events.tracing import load_events
     from .graph.aspect_graph import aspect_graph
 
-    surface = load_surface(args.surface, None, args.seed)
     kinds = None if args.kinds is None else [k.strip() for k in args.kinds.split(",") if k.strip()]
-    events = None if args.events is None else load_events(args.events)
-    complete = None if args.events is None else read_json(args.events, "events").get("completeness")
     out = _output_directory(args.out)
-    started = time.perf_counter()
-    return _on_executor(args, lambda ex: _write_graph(args, out, surface, started, aspect_graph(
-        surface, opaque=not args.transparent, executor=ex, seed=args.seed, kinds=kinds, critical=args.critical,
-        events=events, completeness=complete, report=lambda line: print(line, file=sys.stderr, flush=True)), ex))
+
+    def work(ex):                     # the surface is read and proved smooth while a cluster starts
+        surface = load_surface(args.surface, None, args.seed)
+        events = None if args.events is None else load_events(args.events)
+        complete = None if args.events is None else read_json(args.events, "events").get("completeness")
+        started = time.perf_counter()
+        return _write_graph(args, out, surface, started, aspect_graph(
+            surface, opaque=not args.transparent, executor=ex, seed=args.seed, kinds=kinds, critical=args.critical,
+            events=events, completeness=complete, report=lambda line: print(line, file=sys.stderr, flush=True)), ex)
+
+    return _on_executor(args, work)
 
 
 def _write_graph(args, out: Path, surface, started: float, graph, ex) -> int:
@@ -492,8 +510,7 @@ def main(argv=None) -> int:
         if args.command == "view":
             return _view(args)
     except AspectDistError as exc:
-        print(f"aspect-dist: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
+        return _error(exc)
     except KeyboardInterrupt:
         print("aspect-dist: interrupted", file=sys.stderr)
         return 130

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import logging
 import queue
+import threading
 import time
+from concurrent.futures import Future, wait
 
 from aspect_dist.continuation.tasks import run_task, warm_up
 from aspect_dist.errors import InvalidInputError, SolveError
@@ -56,8 +58,9 @@ class DaskStream(TaskStream):
         self._finished: queue.SimpleQueue = queue.SimpleQueue()
 
     def submit(self, task_id, task, plan):
+        client = self._backend.client
         try:
-            future = self._backend.client.submit(run_task, task, plan, pure=False)
+            future = client.submit(run_task, task, plan, pure=False)
         except Exception as exc:
             raise self._backend.lost(exc) from None
         self._futures[future] = task_id
@@ -100,8 +103,12 @@ class DaskBackend(Backend):
         self.n_workers = n_workers or 2
         self._cluster = None
         self._client = None
+        self._ready: Future | None = None   # the local cluster's start, while it runs in the background
 
     def start(self) -> None:
+        """Connect to the scheduler at ``address``, or start a ``LocalCluster`` in the background:
+        the run goes on (reading its input, building its first systems) while the spawned
+        workers import and load the kernels, and its first use of the cluster waits for them."""
         from distributed import Client
 
         # a lost scheduler is reported once, as the SolveError of a stream, not logged as well
@@ -110,9 +117,8 @@ class DaskBackend(Backend):
             logging.getLogger(name).setLevel(logging.CRITICAL)
         self.pools += 1
         if self.address is None:
-            self._cluster = local_cluster(self.n_workers)
-            self._client = Client(self._cluster, set_as_default=False)
-            self._warm_up()
+            self._ready = Future()
+            threading.Thread(target=self._start_local, name="local-cluster-start", daemon=True).start()
             return
         try:
             self._client = Client(self.address, timeout=CONNECT_TIMEOUT, set_as_default=False)
@@ -127,6 +133,21 @@ class DaskBackend(Backend):
         workers = self._client.scheduler_info()["workers"]
         self.n_workers = sum(w.get("nthreads", 1) for w in workers.values())
         self._warm_up()
+
+    def _start_local(self) -> None:
+        """The ``LocalCluster``, its client and the workers' warm-up (in a thread of its own);
+        ``_ready`` gets its outcome."""
+        from distributed import Client
+
+        try:
+            self._cluster = local_cluster(self.n_workers)
+            self._client = Client(self._cluster, set_as_default=False)
+            self._warm_up()
+        except Exception as exc:          # handed to the run's first use of the cluster
+            self._ready.set_exception(SolveError(f"scheduler: the local cluster did not start "
+                                                 f"({exc.__class__.__name__}: {exc})"))
+        else:
+            self._ready.set_result(None)
 
     def _warm_up(self) -> None:
         """Load the kernels on the workers there now (a worker that joins later, or one whose
@@ -145,6 +166,9 @@ class DaskBackend(Backend):
 
     @property
     def client(self):
+        """The client, once the cluster is up (a failed start raises its error here)."""
+        if self._ready is not None:
+            self._ready.result()
         return self._client
 
     def lost(self, exc: BaseException) -> SolveError:
@@ -152,7 +176,7 @@ class DaskBackend(Backend):
 
     def check_health(self, workerless_since):
         """Raise when the scheduler is gone or has had no worker for too long."""
-        client = self._client
+        client = self.client
         if client.status not in ("running", "connecting"):
             raise SolveError(f"scheduler: lost {self._where()} (client {client.status})")
         try:
@@ -167,6 +191,9 @@ class DaskBackend(Backend):
         return workerless_since or now
 
     def close(self) -> None:
+        if self._ready is not None:       # a cluster still starting is waited for, then closed
+            wait([self._ready])
+            self._ready = None
         if self._client is not None:
             try:
                 self._client.close(timeout=10)

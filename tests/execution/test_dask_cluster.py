@@ -186,3 +186,34 @@ def test_a_command_started_with_its_cluster_waits_for_the_first_worker(tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert json.loads((tmp_path / "n3.json").read_text())["summary"]["nonsingular"] == 21
 
+
+
+@pytest.mark.dask
+def test_a_local_cluster_that_does_not_start_fails_the_run_with_one_error(monkeypatch):
+    """The local cluster starts in the background; a start that fails is the run's error, a
+    SolveError naming the cause, at the first task, and the executor still closes."""
+    import workers.dask_backend as dask_backend
+
+    def no_cluster(n_workers):
+        raise OSError("no free port")
+
+    monkeypatch.setattr(dask_backend, "local_cluster", no_cluster)
+    with pytest.raises(ad.SolveError, match=r"local cluster did not start \(OSError: no free port\)"):
+        with ad.executor("dask", workers=1) as ex:
+            ad.solve(ad.example_system("noon3"), executor=ex)
+
+
+@pytest.mark.dask
+def test_a_bad_surface_read_while_the_cluster_starts_is_one_error_line(tmp_path, capsys):
+    """``graph`` reads its surface while its local cluster starts: a surface that does not
+    parse is one error line, and the cluster, waited for, is gone when the command returns."""
+    import psutil
+
+    def spawned():
+        return {p for p in psutil.Process().children(recursive=True) if "spawn_main" in " ".join(p.cmdline())}
+
+    before = spawned()          # other tests' clusters on this process
+    code = main(["graph", "x^2 + y^2 +", "--backend", "dask", "--workers", "1", "--out", str(tmp_path / "g")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and err[0].startswith("aspect-dist: error:"), err
+    assert not psutil.wait_procs(spawned() - before, timeout=10)[1]
