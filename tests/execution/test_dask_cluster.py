@@ -187,7 +187,6 @@ def test_a_command_started_with_its_cluster_waits_for_the_first_worker(tmp_path)
     assert json.loads((tmp_path / "n3.json").read_text())["summary"]["nonsingular"] == 21
 
 
-
 @pytest.mark.dask
 def test_a_local_cluster_that_does_not_start_fails_the_run_with_one_error(monkeypatch):
     """The local cluster starts in the background; a start that fails is the run's error, a
