@@ -80,11 +80,13 @@ def start_cluster(n_workers: int):
 
 
 def stop(processes) -> None:
-    """Stop processes by their ids: SIGTERM, then SIGKILL for any still running after 20 s."""
+    """Stop processes by their ids: SIGTERM, then SIGKILL for any still running after 5 s (a
+    ``dask worker`` whose nanny restarted its worker in a test can sit on a SIGTERM for 20 s
+    and more; these processes hold nothing to keep, and a spawned worker exits with its nanny)."""
     for p in processes:
         if p.poll() is None:
             os.kill(p.pid, signal.SIGTERM)
-    deadline = time.monotonic() + 20
+    deadline = time.monotonic() + 5
     for p in processes:
         try:
             p.wait(timeout=max(0.1, deadline - time.monotonic()))
