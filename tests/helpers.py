@@ -65,10 +65,19 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def start_cluster(n_workers: int):
-    """``dask scheduler`` and ``n_workers`` ``dask worker`` processes on 127.0.0.1, started and
-    not waited for: ``(address, scheduler process, worker processes)``; stop them with :func:`stop`."""
-    port = free_port()
+def checkpointed_tasks(path: Path) -> int:
+    """The task records in the checkpoint at ``path`` so far (0 where it is not written yet)."""
+    from scheduler.checkpoint import MAGIC, _records
+
+    data = path.read_bytes() if path.exists() else b""
+    return max(0, sum(1 for _ in _records(data, path)) - 1) if data.startswith(MAGIC) else 0
+
+
+def start_cluster(n_workers: int, port: int | None = None):
+    """``dask scheduler`` (on ``port``, else a free one) and ``n_workers`` ``dask worker``
+    processes on 127.0.0.1, started and not waited for: ``(address, scheduler process, worker
+    processes)``; stop them with :func:`stop`."""
+    port = port or free_port()
     address = f"tcp://127.0.0.1:{port}"
     quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     scheduler = subprocess.Popen([sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1",

@@ -29,6 +29,7 @@ system's paths (35,776 BKK paths for a quartic's tangent crossings) are paid onc
 
 from __future__ import annotations
 
+import fcntl
 import functools
 import hashlib
 import os
@@ -222,6 +223,25 @@ def find_generic_data(degree: int, seed: int = 0) -> GenericData | None:
     return None
 
 
+def generic_system(curve, seed: int = 0) -> tuple[PolynomialSystem, list, int]:
+    """The critical system :func:`precompute` solves for ``curve`` (an
+    :class:`~aspect_dist.events.equations.EventCurve`), the variable groups of its
+    multihomogeneous start and that start's number of paths.
+
+    The start is multihomogeneous: the mixed cells of a dense system of this size are out of
+    reach (a quartic's tangent crossings: 2.2 TiB of constraints).  Its partition is the
+    curve's groups and ``v``, or the best one found where it has fewer paths (the same quartic:
+    74,592 paths with ``mu`` among ``x, y, z``, against 92,448)."""
+    system = critical_system(curve.equations, curve.variables, SWEEP, _patch(len(curve.equations), seed))
+    groups = _groups(curve, system)
+    compiled = system.compile()
+    count = partition_count(compiled, [[system.variable_names.index(v) for v in g] for g in groups])
+    best_count, best = best_partition(compiled)
+    if best_count < count:
+        count, groups = best_count, [[system.variable_names[j] for j in g] for g in best]
+    return system, groups, count
+
+
 def _accounted(result) -> dict:
     """How the paths of a solve ended, path by path."""
     kinds = [r.return_code.value for r in result.path_results]
@@ -234,7 +254,8 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
     """Solve every event curve's critical system at the generic surface of ``degree`` on
     ``executor``, and write the data (msgpack) after each curve into ``folder`` (default the
     cache, :func:`cache_folder`).  A run resumes: curves already in the file are kept, and each
-    solve checkpoints its paths beside it.
+    solve checkpoints its paths beside it.  Runs of one degree for different ``kinds`` (jobs
+    side by side) merge their curves into the one file.
 
     Raises:
         InvalidInputError: ``degree`` is below 2, or ``kinds`` names a curve the degree rules out.
@@ -257,19 +278,11 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
             say(f"{name}: kept from {path}")
             continue
         curve = _curve(name, F0)
-        system = critical_system(curve.equations, curve.variables, SWEEP, _patch(len(curve.equations), seed))
-        groups = _groups(curve, system)
-        checkpoint = folder / f"{data_name(degree, seed)}.{name}.checkpoint"
         started = time.perf_counter()
-        # a multihomogeneous start: the mixed cells of a dense system of this size are out of
-        # reach (a quartic's tangent crossings: 2.2 TiB of constraints); the partition is the
-        # curve's groups and v, or the best one found where it has fewer paths (the same
-        # quartic: 74,592 paths with mu among x, y, z, against 92,448)
-        compiled = system.compile()
-        index = [[system.variable_names.index(v) for v in g] for g in groups]
-        count, best = best_partition(compiled)
-        if count < partition_count(compiled, index):
-            groups = [[system.variable_names[j] for j in g] for g in best]
+        system, groups, count = generic_system(curve, seed)
+        checkpoint = folder / f"{data_name(degree, seed)}.{name}.checkpoint"
+        say(f"{name}: {count:,} start paths (multihomogeneous, {' | '.join(', '.join(g) for g in groups)})"
+            + (f", resumed from {checkpoint}" if checkpoint.exists() else ""))
         result = solve(system, executor=executor, seed=seed, start_system="multihomogeneous", variable_groups=groups,
                        tracker_options=CURVE_TRACKING, checkpoint=checkpoint,
                        max_paths=10 ** 7)
@@ -287,7 +300,7 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
                     f"reached by a path that was taken for one at infinity")
         complete = lost == 0
         if lost and len(X) != expected:
-            more = _monodromy(X, F0, name, executor, seed, expected)
+            more = _monodromy(X, F0, name, executor, seed, expected, say)
             paths["recovered"] = len(more)
             X = np.concatenate([X, more])
             how += f", {len(more)} points recovered by monodromy loops through random surfaces"
@@ -297,12 +310,23 @@ def precompute(degree: int, *, executor, seed: int = 0, kinds=None, folder: Path
             complete = len(X) == expected      # every regular solution, whatever became of a lost path
         data.curves[name] = CriticalData(system.variable_names, X, paths, complete, result.start_system,
                                          time.perf_counter() - started, how)
-        data.save(path)
+        data = _merged_save(data, path)
         if checkpoint.exists():
             checkpoint.unlink()
         say(f"{name}: {len(X)} critical points from {paths['total']} paths ({result.start_system}; "
             f"{paths['at_infinity']} at infinity, {paths['singular']} singular, {paths['failed']} failed) "
             f"in {time.perf_counter() - started:.0f} s")
+    return data
+
+
+def _merged_save(data: GenericData, path: Path) -> GenericData:
+    """``data`` written to ``path`` with the curves that another run of the same degree and seed
+    (a job for other kinds) wrote there meanwhile, under a lock beside it; what was written."""
+    with open(path.with_name(path.name + ".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if path.exists():
+            data.curves = {**GenericData.load(path).curves, **data.curves}
+        data.save(path)
     return data
 
 
@@ -340,12 +364,12 @@ def _groups(curve, system) -> list:
     return [list(g) for g in curve.groups] + [system.variable_names[len(curve.variables):]]
 
 
-def _monodromy(X, F0, name: str, executor, seed: int, expected: int | None) -> np.ndarray:
+def _monodromy(X, F0, name: str, executor, seed: int, expected: int | None, say=None) -> np.ndarray:
     """New regular solutions of the generic system found by monodromy: loops ``0 → p_1 → p_2 → 0``
     of random complex points in the plane of surfaces ``F_0 + α G_a + β G_b`` (``G_a, G_b``
     random integer surfaces; a generic plane section of the coefficient space carries its
     whole monodromy group, by Zariski's theorem), until :data:`MONODROMY_LOOPS` loops in a row
-    find none, or ``expected`` points are known."""
+    find none, or ``expected`` points are known; ``say`` gets a line per loop."""
     degree = sympy.Poly(F0, *XYZ).total_degree()
     alpha, beta = sympy.symbols("_alpha _beta")
     Ga, Gb = (generic_surface(degree, 1000 * (seed + 1) + k) for k in (1, 2))
@@ -355,8 +379,9 @@ def _monodromy(X, F0, name: str, executor, seed: int, expected: int | None) -> n
     rng = np.random.default_rng([seed, degree, 11])
     known = np.array(X)
     found = np.zeros((0, known.shape[1]), dtype=complex)
-    quiet = 0
+    quiet = loops = 0
     while quiet < MONODROMY_LOOPS and (expected is None or len(known) < expected):
+        loops += 1
         loop = [np.zeros(2, complex)] + [rng.normal(size=2) + 1j * rng.normal(size=2) for _ in range(2)]
         Y = known
         for start, target in zip(loop, loop[1:] + loop[:1]):
@@ -369,6 +394,9 @@ def _monodromy(X, F0, name: str, executor, seed: int, expected: int | None) -> n
         known = np.concatenate([known, new])
         found = np.concatenate([found, new])
         quiet = 0 if len(new) else quiet + 1
+        if say:
+            say(f"{name}: monodromy loop {loops}: {len(new)} new, {len(known)} points known"
+                + (f" of {expected}" if expected is not None else ""))
     return found
 
 

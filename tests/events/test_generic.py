@@ -85,3 +85,16 @@ def test_precompute_refuses_a_degree_without_the_curve(tmp_path):
     with pytest.raises(InvalidInputError, match="degree"):
         generic.precompute(1, executor=None, folder=tmp_path)
     assert sympy.Poly(generic.generic_surface(3), *XYZ).total_degree() == 3
+
+
+def test_runs_of_one_degree_for_other_kinds_merge_their_curves_into_the_file(tmp_path):
+    """Two jobs of degree 4, one for each curve, each loading the file before the other saved:
+    the second save keeps the first one's curve."""
+    path = tmp_path / generic.data_name(4, 0)
+    first, second = (GenericData(4, 0, generic.formulation_hash(4)) for _ in range(2))
+    for data, name in ((first, "parabolic"), (second, "flecnodal")):
+        data.curves[name] = generic.CriticalData(["x"], np.ones((1, 1), complex), {"total": 1}, True,
+                                                 "multihomogeneous", 0.0)
+    generic._merged_save(first, path)
+    generic._merged_save(second, path)
+    assert sorted(GenericData.load(path).curves) == ["flecnodal", "parabolic"]

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -216,3 +217,56 @@ def test_a_bad_surface_read_while_the_cluster_starts_is_one_error_line(tmp_path,
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and err[0].startswith("aspect-dist: error:"), err
     assert not psutil.wait_procs(spawned() - before, timeout=10)[1]
+
+
+RECIPE = Path(__file__).resolve().parents[2] / "deploy" / "dask" / "precompute.sh"
+
+
+@pytest.mark.dask
+@pytest.mark.slow
+def test_the_precompute_recipe_resumes_on_a_cluster_started_again_after_its_scheduler_was_lost(tmp_path):
+    """deploy/dask/precompute.sh: the scheduler is killed once a task is checkpointed, and a new
+    one started at the same address once the command has failed; the script runs it again, and
+    it completes the cubic's parabolic data from the checkpoint (60 points, the closed form)."""
+    from helpers import checkpointed_tasks, free_port, start_cluster, stop
+
+    from aspect_dist.events.generic import GenericData
+
+    port = free_port()
+    address, scheduler, workers = start_cluster(1, port)
+    data = tmp_path / "data"
+    checkpoint = data / "generic-3-0.msgpack.parabolic.checkpoint"
+    env = dict(os.environ, WAIT="1", ATTEMPTS="10", ASPECT_DIST_VENV=str(Path(sys.executable).parent.parent))
+    script = subprocess.Popen(["bash", str(RECIPE), address, "3", "--kinds", "parabolic", "--out", str(data)],
+                              env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines, lost = [], threading.Event()
+
+    def read_errors():
+        for line in script.stderr:
+            lines.append(line)
+            if "the cluster was lost" in line:
+                lost.set()
+
+    reader = threading.Thread(target=read_errors, daemon=True)
+    reader.start()
+    try:
+        deadline = time.monotonic() + 180
+        while not checkpointed_tasks(checkpoint) and script.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert checkpointed_tasks(checkpoint), "no task checkpointed in time"
+        os.kill(scheduler.pid, signal.SIGKILL)
+        stop(workers)
+        assert lost.wait(timeout=180), "".join(lines)
+        address, scheduler, workers = start_cluster(1, port)
+        out = script.stdout.read()
+        script.wait(timeout=300)
+        reader.join(timeout=10)
+    finally:
+        if script.poll() is None:
+            script.kill()
+        stop([*workers, scheduler])
+    err = "".join(lines)
+    assert script.returncode == 0, err
+    assert "the cluster was lost (attempt 1 of 10)" in err and "resumed from" in err, err
+    assert "parabolic: 60 critical points" in out, out
+    assert len(GenericData.load(data / "generic-3-0.msgpack").curves["parabolic"].solutions) == 60

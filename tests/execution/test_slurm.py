@@ -23,7 +23,8 @@ from pathlib import Path
 
 import pytest
 
-from helpers import free_port, tool
+from aspect_dist.events.generic import GenericData
+from helpers import checkpointed_tasks, free_port, tool
 
 pytestmark = [pytest.mark.slow, pytest.mark.mpi]
 
@@ -31,7 +32,7 @@ RECIPE = Path(__file__).resolve().parents[2] / "deploy" / "mpi" / "slurm.sbatch"
 REPO = RECIPE.parents[2]
 SYSTEM = "cyclic5"
 DAEMONS = ["munged", "slurmctld", "slurmd"]
-COMMANDS = ["sbatch", "sinfo", "squeue", "scancel"]
+COMMANDS = ["sbatch", "sinfo", "squeue", "scancel", "scontrol"]
 NODE_UP_S = 60          # how long the node may take to show up idle
 JOB_S = 300             # how long the batch job may take
 
@@ -289,3 +290,51 @@ def test_the_recipe_solves_through_slurm_as_the_serial_run_does(slurm_cluster, t
     got, expected = json.loads((job / f"{SYSTEM}.json").read_text()), json.loads(reference.read_text())
     assert got["summary"] == expected["summary"]
     assert got["solutions"] == expected["solutions"]
+
+
+PRECOMPUTE = RECIPE.with_name("precompute.sbatch")
+
+
+def _job_state(cluster: Cluster, job: str) -> str:
+    out = cluster.run([cluster.exe["scontrol"], "show", "job", job], timeout=10).stdout
+    match = re.search(r"JobState=(\w+)", out)
+    return match.group(1) if match else "(gone)"
+
+
+def test_the_precompute_chain_resumes_a_job_stopped_mid_solve_and_ends_when_the_data_is_complete(slurm_cluster):
+    """Job 1 is cancelled once its checkpoint holds a task; its successor resumes from the
+    checkpoint, completes the quartic's parabolic data (320 points, the closed form) and
+    cancels the third job of the chain."""
+    venv = Path(sys.executable).parent.parent
+    if not (venv / "bin" / "mpiexec").exists():
+        pytest.skip(f"no mpiexec beside {sys.executable} (the recipe runs the environment's own)")
+    cluster = slurm_cluster
+    if cluster.cpus < 2:
+        pytest.skip("each job of the chain takes 2 CPUs")
+    job = cluster.root / "job"
+    job.mkdir()
+    data = job / "data"
+    env = dict(cluster.env, ASPECT_DIST_VENV=str(venv), DATA=str(data), RESUBMIT="2",
+               PATH=os.pathsep.join([str(Path(cluster.exe["sbatch"]).parent), os.environ.get("PATH", "")]),
+               PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")])))
+    submitted = cluster.run([cluster.exe["sbatch"], "--parsable", "--ntasks=2", "--time=10", str(PRECOMPUTE),
+                             "4", "--kinds", "parabolic"], timeout=30, env=env, cwd=job)
+    assert submitted.returncode == 0, submitted.stderr
+    first = submitted.stdout.strip().split(";")[0]
+    checkpoint = data / "generic-4-0.msgpack.parabolic.checkpoint"
+    deadline = time.monotonic() + JOB_S
+    while not checkpointed_tasks(checkpoint):
+        assert time.monotonic() < deadline, f"no task checkpointed in {JOB_S} s:\n{cluster.logs()}"
+        assert _job_state(cluster, first) in ("PENDING", "RUNNING"), _tail(job / f"aspect-dist-precompute-{first}.log")
+        time.sleep(0.2)
+    cluster.run([cluster.exe["scancel"], first], timeout=10)
+    while cluster.run([cluster.exe["squeue"], "-h"], timeout=10).stdout.strip():
+        assert time.monotonic() < deadline, f"the chain did not end in {JOB_S} s:\n{cluster.logs()}"
+        time.sleep(0.5)
+    logs = {int(p.stem.rsplit("-", 1)[1]): p.read_text() for p in job.glob("aspect-dist-precompute-*.log")}
+    assert sorted(logs) == [int(first), int(first) + 1], logs     # the third never ran
+    second = logs[int(first) + 1]
+    assert "resumed from" in second and "parabolic: 320 critical points" in second, second
+    assert "complete" in second and f"job {int(first) + 2} cancelled" in second, second
+    assert _job_state(cluster, str(int(first) + 2)) in ("CANCELLED", "(gone)")
+    assert len(GenericData.load(data / "generic-4-0.msgpack").curves["parabolic"].solutions) == 320
