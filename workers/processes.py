@@ -50,10 +50,16 @@ class ProcessBackend(Backend):
         self._lock = threading.Lock()      # batches may come from several threads at once
 
     def _fresh_pool(self):
+        """A pool whose workers are forked now, by the thread that makes it: a pool forks them
+        all at its first task, and a first task sent by one of a run's threads (its traces run
+        side by side) forks them while another thread may hold a lock — numba's compiler lock,
+        in the middle of a compile — which the workers then wait on forever."""
         methods = multiprocessing.get_all_start_methods()
         context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
         self.pools += 1
-        return ProcessPoolExecutor(self.n_workers, mp_context=context, initializer=prepare_worker)
+        pool = ProcessPoolExecutor(self.n_workers, mp_context=context, initializer=prepare_worker)
+        pool.submit(_nothing)
+        return pool
 
     def start(self) -> None:
         self._pool = self._fresh_pool()
@@ -76,3 +82,7 @@ class ProcessBackend(Backend):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+
+def _nothing() -> None:
+    """The task that makes a pool fork its workers."""

@@ -136,3 +136,16 @@ def test_an_executor_that_is_not_one_is_refused():
     with pytest.raises(ad.InvalidInputError, match="not both"):
         with ad.executor("serial") as ex:
             ad.solve(["x^2 - 1"], executor=ex, backend="processes")
+
+
+def test_a_process_pool_forks_its_workers_when_it_starts():
+    """Forked later, by the first task a run's thread sends, a worker could copy a lock that
+    another thread holds (numba's, mid-compile) and wait on it for ever."""
+    from workers.processes import ProcessBackend
+
+    backend = ProcessBackend(2)
+    backend.start()
+    try:
+        assert len(backend.pool._processes) == 2
+    finally:
+        backend.close()
