@@ -73,6 +73,11 @@ class EventCurve:
         lo, hi: the box to trace in.
         faces: the variables whose box faces the curve may cross (elsewhere it stays inside).
         n_points: contact points per traced point (1 for a local event).
+        positive: pairs ``(i, j)`` of the traced point's coordinates, ``P_i - P_j > 0`` (``j`` -1:
+            ``P_i > 0``) on the arcs kept: the curve holds each event line more than once where
+            contact points on one polynomial can be taken in either order (:func:`kept_pieces`).
+        label: which components of the surface carry the contact points, for reports (empty
+            for a surface of one component).
     """
 
     name: str
@@ -83,6 +88,8 @@ class EventCurve:
     hi: np.ndarray
     faces: list = field(default_factory=list)
     n_points: int = 1
+    positive: list = field(default_factory=list)
+    label: str = ""
 
     def contacts(self, P: np.ndarray) -> list[np.ndarray]:
         """The contact points ``X_1 = X, X_2 = X + μV, ...`` of traced points ``P (K, n + 1)``."""
@@ -178,58 +185,136 @@ def event_curve(surface: ImplicitSurface, name: str) -> EventCurve:
     return EVENT_BUILDERS[name](surface)
 
 
-def _parabolic(surface: ImplicitSurface) -> EventCurve:
+def event_curves(surface: ImplicitSurface, name: str) -> list[EventCurve]:
+    """The systems of the event curve ``name`` of ``surface``, none where the degrees rule it out.
+
+    A surface whose polynomial factors, ``F = F_1 ⋯ F_m`` (its
+    :attr:`~aspect_dist.surfaces.implicit.ImplicitSurface.components`), is the union of the
+    ``F_i = 0``, which are disjoint in ``R^3`` since ``F`` is smooth (``∇F = 0`` where two meet);
+    at a real point of ``F_i`` the other factors do not vanish, so a line's contact with ``F``
+    there is its contact with ``F_i``.  So every event puts each of its contact points on one
+    component, and is traced with that component's polynomial there (one system per way of
+    doing so, :func:`_assignments`): the events of each ``F_i`` alone, and the multilocal
+    events across components, whose systems have the components' degrees rather than ``F``'s.
+    A way is left out where it puts more contact on a component than a line meets it
+    (the sum of the orders over its degree, as :data:`MINIMUM_DEGREE` for one component).
+
+    Raises:
+        InvalidInputError: ``name`` is not one of :data:`EVENT_CURVES`.
+    """
+    if name not in EVENT_BUILDERS:
+        raise InvalidInputError(f"kinds: expected event curves among {', '.join(EVENT_CURVES)}, got {name!r}")
+    parts = surface.components
+    if len(parts) == 1:
+        return [EVENT_BUILDERS[name](surface)] if surface.degree >= MINIMUM_DEGREE[name] else []
+    degrees = [sympy.Poly(G, *XYZ).total_degree() for G in parts]
+    curves = []
+    for way in _assignments(name, len(parts)):
+        load = [sum(o for i, o in zip(way, CONTACT_ORDERS[name]) if i == k) for k in range(len(parts))]
+        if any(load[k] > degrees[k] for k in range(len(parts))):
+            continue
+        curve = EVENT_BUILDERS[name](surface, [parts[i] for i in way])
+        shown = sorted(set(way))
+        curve.label = (f"component {shown[0] + 1}" if len(shown) == 1
+                       else "components " + ", ".join(str(i + 1) for i in way))
+        curves.append(curve)
+    return curves
+
+
+# the order of contact of the line with the surface at each contact point of an event
+CONTACT_ORDERS = {"parabolic": [2], "flecnodal": [4], "tangent_crossing": [2, 2], "cusp_crossing": [3, 2],
+                  "triple_point": [2, 2, 2]}
+
+
+def _assignments(name: str, m: int) -> list[tuple]:
+    """The ways of putting the contact points of an event ``name`` on ``m`` components, each
+    line once: a tangent crossing's two points in either order are one line (``i <= j``); a
+    cusp crossing's are not; a triple point's multiset of components with its repeated one
+    first (the traced curve keeps ``μ > 0`` where ``X_1, X_2`` share it, see
+    :attr:`EventCurve.positive`)."""
+    r = range(m)
+    if name in ("parabolic", "flecnodal"):
+        return [(i,) for i in r]
+    if name == "tangent_crossing":
+        return [(i, j) for i in r for j in r if i <= j]
+    if name == "cusp_crossing":
+        return [(i, j) for i in r for j in r]
+    return ([(i, i, i) for i in r] + [(i, i, j) for i in r for j in r if i != j]
+            + [(i, j, k) for i in r for j in r for k in r if i < j < k])
+
+
+def _parabolic(surface: ImplicitSurface, parts=None) -> EventCurve:
     """Eq. (12): ``F = 0`` and the parabolic equation, in ``X``."""
-    F, (lo, hi) = surface.F, surface.box
+    F, (lo, hi) = (parts or [surface.F])[0], surface.box
     X = list(XYZ)
     return EventCurve("parabolic", [F, parabolic_equation(F)], X, [_names(X)], lo.copy(), hi.copy(),
                       _names(X) if not surface.bounded else [])
 
 
-def _flecnodal(surface: ImplicitSurface) -> EventCurve:
+def _flecnodal(surface: ImplicitSurface, parts=None) -> EventCurve:
     """Eq. (13): four-point contact ``c_0 = c_1 = c_2 = c_3 = 0``, in ``(X, V)``."""
-    R, F = polynomial_ring(surface.F)
-    c = _line_coefficients(R, F)
-    return _curve_in_x_v(surface, "flecnodal", _expressions(c[:4]) + [_unit()], [], [])
+    R, c, _ = _contact_conditions(surface, parts or [surface.F], [4], [])
+    return _curve_in_x_v(surface, "flecnodal", c + [_unit()], [], [])
 
 
-def _tangent_crossing(surface: ImplicitSurface) -> EventCurve:
+def _tangent_crossing(surface: ImplicitSurface, parts=None) -> EventCurve:
     """Eq. (15): ``c_0 = c_1 = 0``, ``μ`` a double root of ``f / s^2`` and
-    ``det(N_1, ∇F[X_1, X_2], V) = 0``, in ``(X, V, μ)``."""
-    R, F = polynomial_ring(surface.F)
+    ``det(N_1, ∇F[X_1, X_2], V) = 0``, in ``(X, V, μ)``; with the contact points on two
+    components ``F_a, F_b`` of the surface, ``F_b`` has a double root at ``μ`` and
+    ``det(∇F_a(X_1), ∇F_b(X_2), V) = 0``."""
+    parts = parts or [surface.F, surface.F]
+    R, equations, P = _contact_conditions(surface, parts, [2, 2], [MU])
     mu = R(MU)
-    c = _line_coefficients(R, F)
-    g = c[2:]
-    N1 = [F.diff(R(v)) for v in XYZ]
-    DN = [divided_difference(_line_coefficients(R, n), [0, mu]) for n in N1]
-    a, b, e = N1, DN, [R(v) for v in V_SYMBOLS]
+    N1 = [P[0].diff(R(v)) for v in XYZ]
+    if parts[0] == parts[1]:      # the divided difference (N_2 - N_1) / μ, parallel to N_2 where N_1 is
+        b = [divided_difference(_line_coefficients(R, n), [0, mu]) for n in N1]
+    else:
+        b = [sum((ck * mu ** k for k, ck in enumerate(_line_coefficients(R, P[1].diff(R(v))))), R.zero) for v in XYZ]
+    a, e = N1, [R(v) for v in V_SYMBOLS]
     det = (a[0] * (b[1] * e[2] - b[2] * e[1]) - a[1] * (b[0] * e[2] - b[2] * e[0])
            + a[2] * (b[0] * e[1] - b[1] * e[0]))
-    equations = _expressions([c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]), det])
-    return _curve_in_x_v(surface, "tangent_crossing", equations + [_unit()], [MU], [])
+    return _curve_in_x_v(surface, "tangent_crossing", equations + _expressions([det]) + [_unit()], [MU], [],
+                         parts)
 
 
-def _cusp_crossing(surface: ImplicitSurface) -> EventCurve:
+def _cusp_crossing(surface: ImplicitSurface, parts=None) -> EventCurve:
     """Eq. (16): ``c_0 = c_1 = c_2 = 0`` and ``μ`` a double root of ``f / s^3``, saturated by
     ``μ w = 1``, in ``(X, V, μ, w)``."""
-    R, F = polynomial_ring(surface.F)
-    mu = R(MU)
-    c = _line_coefficients(R, F)
-    h = c[3:]
-    equations = _expressions([c[0], c[1], c[2], divided_difference(h, [mu]), divided_difference(h, [mu, mu])])
-    return _curve_in_x_v(surface, "cusp_crossing", equations + [_unit(), MU * W - 1], [MU], [W])
+    parts = parts or [surface.F, surface.F]
+    _, equations, _ = _contact_conditions(surface, parts, [3, 2], [MU])
+    return _curve_in_x_v(surface, "cusp_crossing", equations + [_unit(), MU * W - 1], [MU], [W], parts)
 
 
-def _triple_point(surface: ImplicitSurface) -> EventCurve:
+def _triple_point(surface: ImplicitSurface, parts=None) -> EventCurve:
     """Eq. (14): ``c_0 = c_1 = 0`` and ``f / s^2`` with double roots at ``μ`` and ``ν``, saturated
     by ``μ w = 1`` and ``ν u = 1``, in ``(X, V, μ, ν, w, u)``."""
-    R, F = polynomial_ring(surface.F)
-    mu, nu = R(MU), R(NU)
-    c = _line_coefficients(R, F)
-    g = c[2:]
-    equations = _expressions([c[0], c[1], divided_difference(g, [mu]), divided_difference(g, [mu, mu]),
-                              divided_difference(g, [mu, mu, nu]), divided_difference(g, [mu, mu, nu, nu])])
-    return _curve_in_x_v(surface, "triple_point", equations + [_unit(), MU * W - 1, NU * U - 1], [MU, NU], [W, U])
+    parts = parts or [surface.F] * 3
+    _, equations, _ = _contact_conditions(surface, parts, [2, 2, 2], [MU, NU])
+    return _curve_in_x_v(surface, "triple_point", equations + [_unit(), MU * W - 1, NU * U - 1], [MU, NU], [W, U],
+                         parts)
+
+
+def _contact_conditions(surface: ImplicitSurface, parts: list, orders: list, distances: list):
+    """The contact conditions of a line ``X + sV`` meeting the polynomial ``parts[i]`` at
+    ``s = 0, μ, ν`` (``[0] + distances``) with contact of order ``orders[i]``: for each distinct
+    polynomial ``G`` among ``parts`` (a component of the surface, see
+    :attr:`~aspect_dist.surfaces.implicit.ImplicitSurface.components`), the divided differences
+    of ``g(s) = G(X + sV)`` over the multiset of its contact parameters, one per prefix —
+    ``c_0, ..., c_{m-1}`` for an ``m``-fold root at 0, then ``g[0^m, μ], g[0^m, μ, μ], ...``,
+    which vanish exactly where ``g`` has those roots, with no excess component where two of a
+    polynomial's contact points coincide.  Returns the ring, the conditions as sympy
+    expressions and the parts in the ring."""
+    R, _ = polynomial_ring(surface.F)
+    P = [R(sympy.sympify(G)) for G in parts]
+    points = [0] + [R(d) for d in distances]
+    equations = []
+    for G in dict.fromkeys(parts):
+        mine = [(points[i], orders[i]) for i, H in enumerate(parts) if H == G]
+        c = _line_coefficients(R, P[parts.index(G)])
+        zeros = mine[0][1] if mine[0][0] == 0 else 0
+        rest = [p for p, m in mine if not (p == 0 and zeros) for _ in range(m)]
+        equations += c[:zeros] + [divided_difference(c[zeros:], rest[:k]) for k in range(1, len(rest) + 1)]
+    return R, _expressions(equations), P
 
 
 def _expressions(polynomials) -> list:
@@ -243,7 +328,7 @@ EVENT_BUILDERS = {"parabolic": _parabolic, "flecnodal": _flecnodal, "tangent_cro
 
 
 def _curve_in_x_v(surface: ImplicitSurface, name: str, equations: list, distances: list,
-                  saturations: list) -> EventCurve:
+                  saturations: list, parts=None) -> EventCurve:
     """The :class:`EventCurve` of ``equations`` in ``(X, V, distances, saturations)``: one group
     per unknown besides ``X`` and ``V``; the box of the surface, ``|V_i| <= V_BOX``, distances
     within 1.01 box diagonals (crossed where the surface is boxed) and saturation unknowns within
@@ -254,10 +339,15 @@ def _curve_in_x_v(surface: ImplicitSurface, name: str, equations: list, distance
     R, Wmax = 1.01 * size, 1.0 / (MIN_SEPARATION * size)
     bound = [R] * len(distances) + [Wmax] * len(saturations)
     faces = (_names(X) + _names(distances) if not surface.bounded else []) + _names(saturations)
+    # the same polynomial at X_1 and X_2: μ > 0; and at X_3 too: ν > μ
+    parts = parts or [None]
+    positive = [(6, -1)] * (len(parts) > 1 and parts[0] == parts[1] and name != "cusp_crossing")
+    positive += [(7, 6)] * (len(parts) > 2 and positive != [] and parts[1] == parts[2])
     return EventCurve(name, equations, X + V + distances + saturations,
                       [_names(X), _names(V)] + [[str(v)] for v in distances + saturations],
                       np.concatenate([lo, np.full(3, -V_BOX), -np.array(bound)]),
-                      np.concatenate([hi, np.full(3, V_BOX), bound]), faces, n_points=1 + len(distances))
+                      np.concatenate([hi, np.full(3, V_BOX), bound]), faces, n_points=1 + len(distances),
+                      positive=positive)
 
 
 def _unit() -> sympy.Expr:

@@ -34,7 +34,7 @@ from ..errors import InvalidInputError
 from ..surfaces.implicit import XYZ, ImplicitSurface
 from ..surfaces.parametric import ParametricSurface
 from ..surfaces.rational import RationalSurface
-from .equations import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curve
+from .equations import EVENT_CURVES, EVENT_KINDS, MINIMUM_DEGREE, EventCurve, event_curves
 from .generic import find_generic_data, moved_critical_points
 from .parametric import LOCAL_CURVES, check_local, parametric_event_curve
 
@@ -83,13 +83,17 @@ class _ImplicitGeometry:
         self._T = sympy.lambdify(XYZ, T, "numpy")
 
     def curves(self, names):
-        """``(name, EventCurve or None, why not)`` for each event curve."""
+        """``(name, EventCurve or None, why not)`` for each system of each event curve (one per
+        way of putting its contact points on the surface's components, :func:`event_curves`)."""
         for name in names:
-            if self.surface.degree < MINIMUM_DEGREE[name]:
+            curves = event_curves(self.surface, name)
+            if not curves and len(self.surface.components) > 1:
+                yield name, None, "no component has the degree, nor any way across components"
+            elif not curves:
                 yield name, None, (f"needs degree >= {MINIMUM_DEGREE[name]}, the surface has degree "
                                    f"{self.surface.degree}")
-            else:
-                yield name, event_curve(self.surface, name), ""
+            for curve in curves:
+                yield name, curve, ""
 
     @staticmethod
     def _at(f, X, shape):
@@ -216,22 +220,25 @@ def project_onto(compiled, Y: np.ndarray) -> np.ndarray:
     return Y
 
 
-def _positive_mu(compiled, P: np.ndarray) -> list[np.ndarray]:
-    """The pieces of a tangent-crossing polyline with ``μ > 0``, ending where ``μ = 0`` (the
-    other side is their mirror image, see :mod:`aspect_dist.events.equations`)."""
-    mu = P[:, 6]
+def kept_pieces(compiled, P: np.ndarray, positive: list) -> list[np.ndarray]:
+    """The pieces of a polyline of a multilocal curve on which every difference of
+    :attr:`~aspect_dist.events.equations.EventCurve.positive` is positive, ending where one
+    vanishes (where two contact points on one polynomial meet, through which the curve passes
+    into its image with the two taken in the other order, see
+    :mod:`aspect_dist.events.equations`)."""
+    gap = np.min([P[:, i] - (P[:, j] if j >= 0 else 0) for i, j in positive], axis=0)
     pieces, current = [], []
     for k in range(len(P)):
-        if k and (mu[k - 1] > 0) != (mu[k] > 0):
-            f = mu[k - 1] / (mu[k - 1] - mu[k])
+        if k and (gap[k - 1] > 0) != (gap[k] > 0):
+            f = gap[k - 1] / (gap[k - 1] - gap[k])
             crossing = project_onto(compiled, ((1 - f) * P[k - 1] + f * P[k])[None])[0]
             current.append(crossing)
-            if mu[k - 1] > 0:
+            if gap[k - 1] > 0:
                 pieces.append(np.array(current))
             current = [crossing]
-        if mu[k] > 0:
+        if gap[k] > 0:
             current.append(P[k])
-    if len(current) > 1 and mu[-1] > 0:
+    if len(current) > 1 and gap[-1] > 0:
         pieces.append(np.array(current))
     return [Q for Q in pieces if len(Q) >= 2]
 
@@ -240,8 +247,8 @@ def _arc_events(curve: EventCurve, graph, geometry) -> list[VisualEvent]:
     special = [n.kind in ("critical", "singular") for n in graph.nodes]
     compiled = PolynomialSystem(curve.equations, variables=curve.variables).compile()
     pieces = [(arc.points, arc.nodes) for arc in graph.arcs]
-    if curve.name == "tangent_crossing":
-        pieces = [(Q, nodes) for P, nodes in pieces for Q in _positive_mu(compiled, P)]
+    if curve.positive:
+        pieces = [(Q, nodes) for P, nodes in pieces for Q in kept_pieces(compiled, P, curve.positive)]
     events = []
     for points, nodes in pieces:
         P, contacts, V = _densified(curve, compiled, points, geometry)
@@ -265,6 +272,10 @@ def _generic_data(surface, names):
     Raises:
         InvalidInputError: there is no such data.
     """
+    if len(surface.components) > 1:
+        raise InvalidInputError(f"critical: 'generic' moves the critical points of one polynomial's event systems; "
+                                f"this surface has {len(surface.components)} components, whose systems have their "
+                                f"own degrees (take 'sampled' or 'exact')")
     data = find_generic_data(surface.degree)
     needed = [n for n in names if surface.degree >= MINIMUM_DEGREE[n]]
     missing = needed if data is None else [n for n in needed if n not in data.curves]
@@ -329,35 +340,38 @@ def visual_events(surface: ImplicitSurface, *, kinds=None, critical: str = "samp
     data = _generic_data(surface, names) if critical == "generic" else None
 
     def trace(ex, name):
-        (_, curve, why_not), = geometry.curves([name])
+        return [e for _, curve, why_not in geometry.curves([name]) for e in trace_one(ex, name, curve, why_not)]
+
+    def trace_one(ex, name, curve, why_not):
         if curve is None:
             say(f"{name}: none ({why_not})")
             return []
+        key = f"{name} on {curve.label}" if curve.label else name
         estimate = path_estimate(curve.equations, curve.variables, curve.groups, curve.faces, critical=critical)
         started = time.perf_counter()
         known = None
         if data is not None:
             points, moved = moved_critical_points(surface.F, name, data, ex, seed)
             known = {"points": points, "complete": moved["complete"], "paths": moved["paths"]}
-            say(f"{name}: {len(points)} critical points moved from the generic data by {moved['paths']} paths "
+            say(f"{key}: {len(points)} critical points moved from the generic data by {moved['paths']} paths "
                 f"({moved.get('at_infinity', 0)} at infinity, {moved.get('singular', 0)} singular, "
                 f"{moved.get('failed', 0)} failed); about {estimate} paths to solve")
         else:
-            say(f"{name}: about {estimate} paths to solve")
+            say(f"{key}: about {estimate} paths to solve")
         graph = trace_curve(curve.equations, curve.variables, (curve.lo, curve.hi), groups=curve.groups,
                             faces=curve.faces, critical=critical, seed=seed, executor=ex, known_critical=known)
         seconds = time.perf_counter() - started
         found = _arc_events(curve, graph, geometry)
         st = graph.stats
-        say(f"{name}: {len(graph.arcs)} arcs, {len(found)} events; {st['paths']} paths solved, "
+        say(f"{key}: {len(graph.arcs)} arcs, {len(found)} events; {st['paths']} paths solved, "
             f"{st['branches']} branches marched in {seconds:.1f} s; {st['critical_points']} critical points "
             f"({st['critical']}), {st['certified_points']} points certified, {st['uncertified_points']} not"
-            + "".join(f"\n{name}: uncertified point {np.array2string(p, precision=6)}" for p in graph.uncertified_points))
+            + "".join(f"\n{key}: uncertified point {np.array2string(p, precision=6)}" for p in graph.uncertified_points))
         if stats is not None:
-            stats[name] = dict(st, arcs=len(graph.arcs), seconds=seconds,
-                               uncertified=graph.uncertified_points.tolist())
+            stats[key] = dict(st, arcs=len(graph.arcs), seconds=seconds,
+                              uncertified=graph.uncertified_points.tolist())
             if data is not None:
-                stats[name]["generic"] = moved
+                stats[key]["generic"] = moved
         return found
 
     def work(ex):

@@ -28,7 +28,7 @@ occlusion step has all its contact points seen, so the contour near the event ha
   ``(0, ±2)``.  Where both arcs bound the image (the outline), the image is cut or joined
   there: two components merge (or one splits), or a hole opens (or closes) —
   ``(components, holes)`` changes by ``(0, 0)``, ``(±1, 0)`` or ``(0, ±1)``; no other event
-  changes them, since a cusp and a lip or beak are interior to the image.
+  but the triple point changes them, since a cusp and a lip or beak are interior to the image.
 * **cusp crossing** (eq. 16): a cusp passes over another contour arc.  Transparent, the arc
   crosses both branches of the cusp on one side and neither on the other: ``(0, ±2)``.  Opaque,
   the cusp is behind the arc (were it in front, the arc near it would be hidden by the cusp's
@@ -39,7 +39,14 @@ occlusion step has all its contact points seen, so the contour near the event ha
 * **triple point** (eq. 14): three contour arcs pass through one point and the small triangle
   of their crossings turns over.  Transparent ``(0, 0)``.  Opaque, the crossing of the front
   and middle arcs is a T-junction on both sides; each crossing with the back arc is one exactly
-  where it lies off the other arc's side, which flips: ``(0, 0)`` or ``(0, ±2)``.
+  where it lies off the other arc's side, which flips: ``(0, 0)`` or ``(0, ±2)``.  Where all
+  three arcs bound the image (three bodies, or three parts of one, side by side), each surface
+  projects to one side of its arc, locally a half-plane, and the image near the point is their
+  union: the triangle lies outside all three on one side of the event, a hole, and inside all
+  three on the other.  Opaque, the hole's three corners are T-junctions; on the other side the
+  corner of the front and middle arcs is one, the corner with the back arc and the front one
+  lies where the middle surface hides the back arc, and the third where the front surface
+  hides both: ``(0, ±2, 0, ±1)``, same signs.  Transparent ``(0, 0, 0, ±1)``.
 """
 
 from __future__ import annotations
@@ -64,7 +71,8 @@ STEPS = {
     "tangent_crossing": (frozenset((0, t, *d) for t, d in product((2, -2), _TOPOLOGY)),
                          frozenset((0, t, *d) for t, d in product((2, -2), _TOPOLOGY))),
     "cusp_crossing": (_signed((1, 1), (1, -1)), _signed((0, 2))),
-    "triple_point": (_signed((0, 0), (0, 2)), _signed((0, 0))),
+    "triple_point": (_signed((0, 0), (0, 2)) | {(0, 2, 0, 1), (0, -2, 0, -1)},
+                     _signed((0, 0)) | {(0, 0, 0, 1), (0, 0, 0, -1)}),
 }
 
 

@@ -58,6 +58,20 @@ SURFACES = {
                         "hold: a parabolic curve of degree 4d(d - 2) = 32 (the complete intersection of degrees 4 and "
                         "8, of genus 129) with 2*32 + 2*129 - 2 = 20 d (d - 2)^2 = 320 critical points of a generic "
                         "linear form"),
+    # A smooth surface of odd degree is never bounded (a line far from the origin, in a
+    # direction where the leading form does not vanish, meets it), so a solid needs an even
+    # degree, and the first with cusp crossings (contact 3 + 2) and triple points (2 + 2 + 2)
+    # is 6.  A sextic here is a product: its components' events across each other have
+    # systems of the components' degrees (aspect_dist.events.equations.event_curves).
+    "three-balls": ("((x + 11/5)**2 + y**2 + (z - 1)**2 - 1)*(x**2 + (y - 16/25)**2 + (z + 12/25)**2 - 16/25)"
+                    "*((x - 2)**2 + (y + 9/25)**2 + (z + 12/25)**2 - 9/25)", None,
+                    "three disjoint balls of radii 1, 4/5 and 3/5 about (-11/5, 0, 1), (0, 16/25, -12/25) and "
+                    "(2, -9/25, -12/25), each at its radius from the x axis: a smooth sextic of three components, "
+                    "with no parabolic or flecnodal point.  Its events have closed forms: a tangent crossing is a "
+                    "line tangent to two balls with parallel normals there (at distance r_i from each centre c_i, "
+                    "the contact points the feet of the centres), a triple point a line tangent to all three; the "
+                    "x axis touches all three, so (1, 0, 0) is a triple-point view, where the image gains or loses "
+                    "a triangular hole between the three discs"),
 }
 
 
@@ -102,6 +116,7 @@ SYMMETRIES = {
     "squash": [MIRROR_X],
     "dimpled": [MIRROR_Y],
     "generic-quartic": [],
+    "three-balls": [],
     "torus-rational": [AXIS_Z, MIRROR_Z],
     "cyclide": [MIRROR_Y, MIRROR_Z],
 }

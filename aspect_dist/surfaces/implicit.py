@@ -37,6 +37,7 @@ smooth compact surface:
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -200,6 +201,16 @@ class ImplicitSurface:
         rebuilding a surface the scheduling process has checked)."""
         return cls(d["equation"], name=d["name"], _checked=d)
 
+    @cached_property
+    def components(self) -> list[sympy.Expr]:
+        """The factors of ``F`` over the rationals, ``F = c F_1 ⋯ F_m``: the surface is the union of
+        the ``F_i = 0``, disjoint since ``F`` is smooth; ``[F]`` where ``F`` is irreducible or has
+        coefficients that are not rational (decimals are not factored)."""
+        if not (self.poly.domain.is_ZZ or self.poly.domain.is_QQ):
+            return [self.F]
+        parts = [f.as_expr() for f, _ in sympy.factor_list(self.poly)[1] if f.total_degree() > 0]
+        return parts if len(parts) > 1 else [self.F]
+
     # -- checks -------------------------------------------------------------------------------
     def _check_smooth(self, box) -> None:
         rng = np.random.default_rng(self.seed)
@@ -250,7 +261,15 @@ class ImplicitSurface:
 
     def _bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
         """A box that contains the surface, by the leading form or else by the critical distances
-        (see the module's description); raises :class:`UnboundedSurfaceError` otherwise."""
+        (see the module's description), or for a surface of several :attr:`components` the box
+        around theirs, each proved so (tighter: a product's leading form bounds it loosely); raises
+        :class:`UnboundedSurfaceError` otherwise."""
+        if len(self.components) > 1:
+            try:
+                boxes = [ImplicitSurface(G, seed=self.seed).box for G in self.components]
+                return np.min([lo for lo, _ in boxes], axis=0), np.max([hi for _, hi in boxes], axis=0)
+            except InvalidInputError:
+                pass                       # a component with no real point, or not proved bounded alone
         lead = self._leading_extremes()
         if lead.minimum > 0:
             return self._leading_box(lead.minimum)

@@ -115,6 +115,10 @@ def test_the_catalogues_steps():
     assert (1, 0, 0, 0) not in changes({"beak_to_beak": 1, "swallowtail": 1, "tangent_crossing": 1}, True)
     assert (0, 0, 0, 0) not in changes({"lip": 1}, True)
     assert all(c % 2 == t % 2 for kind in KINDS for c, t, _, _ in steps(kind, True))
+    # a triple point of three outline arcs opens a triangular hole, with two more T-junctions
+    # (the three balls seen along the x axis: 4 T-junctions, no hole, against 6 and one)
+    assert (0, 2, 0, 1) in steps("triple_point", True) and (0, -2, 0, 1) not in steps("triple_point", True)
+    assert (0, 0, 0, -1) in steps("triple_point", False)
 
 
 @pytest.mark.parametrize("declared, message", [

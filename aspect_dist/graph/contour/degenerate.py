@@ -12,6 +12,7 @@ from .segments import point_segment, segments
 EVENT_TOL = 1e-8             # features this close (over the diagonal) put the view on an event
 CUSP_PAIR_TOL = 1e-5         # two cusps this close (over the diagonal) are one: the view is on an event
 DIP = 1e-3                   # a local minimum of |V^T H V| below this fraction of its largest on the arc is tried as a cusp
+NEAR_CROSSINGS = 1e-3        # crossings this close (over the diagonal) are refined before they are compared
 
 
 def degenerate_events(geometry: ContourGeometry, graph, vertices: dict, arcs: list[Arc], images: list,
@@ -67,6 +68,49 @@ def degenerate_events(geometry: ContourGeometry, graph, vertices: dict, arcs: li
             near = near or point_segment(np.broadcast_to(at[u][1], A.shape), A, B).min() < EVENT_TOL * size
         if near:
             kinds.append("cusp_crossing")
-    if len(crossings) > 1 and len(cKDTree(crossings).query_pairs(EVENT_TOL * size)):
+    if _coincident_crossings(geometry, vertices, arcs, at):
         kinds.append("triple_point")
     return sorted(set(kinds))
+
+
+def _coincident_crossings(geometry: ContourGeometry, vertices: dict, arcs: list[Arc], at: dict) -> bool:
+    """Two crossings of the image within :data:`EVENT_TOL` of the diagonal.  A crossing found
+    from the polylines' chords is off by their error (about 1e-5 of the diagonal), so each
+    crossing within :data:`NEAR_CROSSINGS` of another is first refined by Newton's method: two
+    points ``X, Y`` on the contour generator (``F = ∇F · V = 0`` at each) with one image,
+    ``B (X - Y) = 0`` (six equations in six unknowns), from the arcs' ends there."""
+    size = geometry.size
+    ids = [v for v, k in vertices.items() if k == "crossing" and v in at]
+    if len(ids) < 2:
+        return False
+    images = np.array([at[v][1] for v in ids])
+    near = sorted({i for pair in cKDTree(images).query_pairs(NEAR_CROSSINGS * size) for i in pair})
+    if not near:
+        return False
+    refined = np.array([_refined_crossing(geometry, [a.points[0] if a.ends[0] == ids[i] else a.points[-1]
+                                                     for a in arcs if ids[i] in a.ends]) for i in near])
+    return len(cKDTree(refined).query_pairs(EVENT_TOL * size)) > 0
+
+
+def _refined_crossing(geometry: ContourGeometry, ends: list) -> np.ndarray:
+    """The image point of a crossing, refined from the contour points ``ends`` of the arcs that
+    meet there (two passes at two depths along ``V``)."""
+    V = geometry.V
+    B = np.linalg.svd(V[None, :])[2][1:]                  # the image plane's axes
+    P = np.array(ends, dtype=float)
+    depth = P @ V
+    front = depth < depth.mean()
+    if front.all() or not front.any():
+        return P.mean(axis=0) @ B.T
+    Z = np.concatenate([P[front].mean(axis=0), P[~front].mean(axis=0)])
+    for _ in range(NEWTON_STEPS):
+        F, J = geometry.contour.evaluate(Z.reshape(2, 3).astype(np.complex128))
+        r = np.concatenate([F.real.ravel(), B @ (Z[:3] - Z[3:])])
+        M = np.zeros((6, 6))
+        M[0:2, 0:3], M[2:4, 3:6] = J[0].real, J[1].real
+        M[4:6, 0:3], M[4:6, 3:6] = B, -B
+        step = np.linalg.lstsq(M, r, rcond=None)[0]
+        Z = Z - step
+        if np.abs(step).max() < 1e-15 * geometry.size:
+            break
+    return Z[:3] @ B.T
