@@ -98,3 +98,16 @@ def test_runs_of_one_degree_for_other_kinds_merge_their_curves_into_the_file(tmp
     generic._merged_save(first, path)
     generic._merged_save(second, path)
     assert sorted(GenericData.load(path).curves) == ["flecnodal", "parabolic"]
+
+
+@pytest.mark.parametrize("degree", [4, 5])
+def test_the_shipped_parabolic_data_has_the_closed_form_count(degree):
+    data = generic.find_generic_data(degree)
+    parabolic = data.curves["parabolic"]
+    assert parabolic.complete and len(parabolic.solutions) == 20 * degree * (degree - 2) ** 2
+    assert len(generic.distinct_rows(parabolic.solutions)) == len(parabolic.solutions)
+    system, _, _ = generic.generic_system(generic._curve("parabolic", data.surface))
+    X = parabolic.solutions
+    residual, J = system.compile().evaluate(X)      # a Newton step there moves each point by nothing
+    step = np.linalg.solve(J, residual[..., None])[..., 0]
+    assert (np.abs(step).max(axis=1) / (1 + np.abs(X).max(axis=1))).max() < 1e-8
