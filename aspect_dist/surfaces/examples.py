@@ -1,5 +1,5 @@
-"""Built-in surfaces, by name: quartics of the paper's figures and of our own, and closed rational
-surfaces, each described where it is defined."""
+"""Built-in surfaces, by name: quartics of the paper's figures and of our own, a sextic of three
+balls, and closed rational surfaces, each described where it is defined."""
 
 from __future__ import annotations
 
