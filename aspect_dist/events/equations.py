@@ -75,7 +75,8 @@ class EventCurve:
         n_points: contact points per traced point (1 for a local event).
         positive: pairs ``(i, j)`` of the traced point's coordinates, ``P_i - P_j > 0`` (``j`` -1:
             ``P_i > 0``) on the arcs kept: the curve holds each event line more than once where
-            contact points on one polynomial can be taken in either order (:func:`kept_pieces`).
+            contact points on one polynomial can be taken in either order
+            (:func:`~aspect_dist.events.tracing.kept_pieces`).
         label: which components of the surface carry the contact points, for reports (empty
             for a surface of one component).
     """
@@ -253,7 +254,7 @@ def _parabolic(surface: ImplicitSurface, parts=None) -> EventCurve:
 
 def _flecnodal(surface: ImplicitSurface, parts=None) -> EventCurve:
     """Eq. (13): four-point contact ``c_0 = c_1 = c_2 = c_3 = 0``, in ``(X, V)``."""
-    R, c, _ = _contact_conditions(surface, parts or [surface.F], [4], [])
+    _, c, _ = _contact_conditions(surface, parts or [surface.F], [4], [])
     return _curve_in_x_v(surface, "flecnodal", c + [_unit()], [], [])
 
 
