@@ -6,7 +6,7 @@ import pytest
 
 from aspect_dist.events.equations import event_curves
 from aspect_dist.events.tracing import visual_events
-from aspect_dist.graph.contour import aspect_at
+from aspect_dist.graph.contour.aspect import _aspect, image_basis
 from aspect_dist.surfaces.examples import example_surface
 from aspect_dist.surfaces.implicit import XYZ
 
@@ -91,7 +91,16 @@ def test_every_traced_point_of_the_three_balls_events_has_its_closed_form(balls)
 
 
 def test_the_view_along_the_x_axis_is_on_a_triple_point_where_a_hole_opens(balls):
-    a = aspect_at(balls, [1, 0, 0]).to_dict()
-    assert a["on_event"]["events"] == ["triple_point"]
-    sides = sorted((s["t_junctions"], s["image"]["holes"]) for s in a["on_event"]["sides"])
-    assert sides == [(4, 0), (6, 1)]
+    """The view is degenerate by a triple point, and views 2e-4 rad around it (as
+    ``aspect_at``'s ring, four of its twelve) see the two sides: 4 T-junctions and no hole, 6
+    and the triangular hole between the three discs."""
+    V = np.array([1.0, 0, 0])
+    _, events = _aspect(balls, V, True, 0)
+    assert events == ["triple_point"]
+    sides = set()
+    for e in image_basis(V):
+        for sign in (1, -1):
+            side, on = _aspect(balls, np.cos(2e-4) * V + sign * np.sin(2e-4) * e, True, 0)
+            assert not on
+            sides.add((side.t_junctions, side.holes))
+    assert sides == {(4, 0), (6, 1)}
