@@ -17,14 +17,12 @@ from aspect_dist.cli import main
 
 def _wait_for_records(path, count, thread=None, timeout=120):
     """Wait until the checkpoint at ``path`` holds ``count`` task records (or the run ended)."""
-    from scheduler.checkpoint import MAGIC, _records
+    from helpers import checkpointed_tasks
 
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if path.exists():
-            data = path.read_bytes()
-            if data.startswith(MAGIC) and sum(1 for _ in _records(data, path)) >= count + 1:
-                return True
+        if checkpointed_tasks(path) >= count:
+            return True
         if thread is not None and not thread.is_alive():
             return False
         time.sleep(0.02)
